@@ -163,7 +163,7 @@ static size_t substeps(double h, double max_step)
 
 /* ---- (b) the plain C loop: the model's functions without the FMI layer ---- */
 
-/* fmi2_cosim.c is not linked here: the model reports failures through this one instead. */
+/* fmu_instance.c is not linked here: the model reports failures through this one instead. */
 struct fmu_diagnostics {
     int failed;
 };

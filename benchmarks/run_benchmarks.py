@@ -70,7 +70,7 @@ def ensure_fmus(models: list[str]) -> None:
 
 
 def compile_bench_step(model: str) -> list[str]:
-    """The physics of the FMU (its [model] physics list), rk4.c and the generated table, without fmi2_cosim.c."""
+    """The physics of the FMU (its [model] physics list), rk4.c and the generated table, without the FMI layer."""
     spec = load_model(MODEL_DESCRIPTIONS / f"{model}.toml")
     sources = stage(model) / "sources"
     physics = [Path(p).name for p in spec.physics_sources if p.endswith(".c")]

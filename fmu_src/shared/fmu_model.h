@@ -1,8 +1,8 @@
 /* The contract between a model and the layer that exposes it through an FMI interface.
  *
- * Nothing here depends on an FMI version: the FMI 2.0 Co-Simulation layer (fmi2/fmi2_cosim.c) calls
- * the model through this header only, and a layer for another interface or version would call the
- * same functions the same way, without a line of code per model.
+ * Nothing here depends on an FMI version: the layer's core (shared/fmu_instance.c), under the API shim
+ * of each standard and interface, calls the model through this header only, without a line of code per
+ * model.
  *
  * A model is data plus functions. The data (variable table, section sizes, token) is generated from
  * modelDescription/<Model>.toml into <Model>_variables.c as fmu_model_definition. The functions are

@@ -62,7 +62,7 @@
 
 #include "fmi_api.h"
 
-/* ---- what the fuzzer knows of the serialized state (fmi2_cosim.c): header, clock, checksum ---- */
+/* ---- what the fuzzer knows of the serialized state (fmu_src/shared/fmu_instance.c): header, clock, checksum ---- */
 
 #define SERIAL_HEADER 96u   /* magic[16] | version u32 | byte order u32 | token[64] | block size u64 */
 #define CLOCK_TIME 0u       /* offsets in the block: the clock header comes first */

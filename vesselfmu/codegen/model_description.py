@@ -10,10 +10,9 @@ from lxml import etree
 from .. import __version__
 from ..units import unit
 from ..variables import FMU_SOURCES, ModelSpec
+from . import c_tables
 
-SHARED_C_SOURCES = ["fmi2/fmi2_cosim.c", "fmi2/rk4.c", "fmi2/dopri5.c"]
-SHARED_C_HEADERS = ["shared/fmu_model.h", "fmi2/rk4.h", "fmi2/dopri5.h"]
-LOG_CATEGORIES = {  # the names fmu_src/fmi2/fmi2_cosim.c knows; tests check that the two agree
+LOG_CATEGORIES = {  # the names fmu_src/shared/fmu_instance.c knows; tests check that the two agree
     "logStatusError": "Errors, always logged",
     "logStatusWarning": "Warnings and unavailable statuses (on by default)",
     "logCalls": "Every FMI function call",
@@ -36,7 +35,7 @@ CAPABILITIES = {
 
 def c_files(spec: ModelSpec) -> list[Path]:
     """Every hand-written C file that goes into this FMU, shared layer first."""
-    files = [FMU_SOURCES / f for f in SHARED_C_SOURCES + SHARED_C_HEADERS]
+    files = c_tables.layer_files("fmi2")
     for source in spec.physics_sources:
         files.append(FMU_SOURCES / source)
         header = (FMU_SOURCES / source).with_suffix(".h")

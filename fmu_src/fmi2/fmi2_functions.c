@@ -1,0 +1,366 @@
+/* The FMI 2.0 API of every vesselfmu FMU: a thin shim on the version-independent core (fmu_instance.h).
+ *
+ * Each function checks that its instance exists and is in a state that allows it (FMI 2.0 section 4.2.4),
+ * converts the FMI 2.0 types, statuses and callbacks into the core's and names itself in every message;
+ * what an instance is and does is the core's. */
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "fmu_instance.h"
+
+#if defined(__GNUC__) && !defined(_WIN32)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* An FMI 2.0 instance: the core's instance first, so that the core's callbacks find the rest. */
+typedef struct {
+    fmu_instance core;
+    fmi2CallbackFunctions callbacks;
+} instance;
+
+/* The states of the FMI 2.0 Co-Simulation state machine, by the core's phase bits. */
+static const char *const phase_names[FMU_N_PHASES] = {
+    "instantiated", "initializationMode", "stepComplete", "terminated", "error", "eventMode", "continuousTimeMode"};
+
+static void *allocate(fmu_instance *core, size_t count, size_t size)
+{
+    return ((instance *)(void *)core)->callbacks.allocateMemory(count, size);
+}
+
+static void release(fmu_instance *core, void *pointer) { ((instance *)(void *)core)->callbacks.freeMemory(pointer); }
+
+static fmi2Status status_of(fmu_status s)
+{
+    switch (s) {
+    case FMU_OK: return fmi2OK;
+    case FMU_WARNING: return fmi2Warning;
+    case FMU_DISCARD: return fmi2Discard;
+    default: return fmi2Error;
+    }
+}
+
+static void log_line(fmu_instance *core, fmu_status status, const char *category, const char *message)
+{
+    const instance *inst = (const instance *)(const void *)core;
+    /* The logger treats its message as a printf format: pass ours through "%s". */
+    if (inst->callbacks.logger)
+        inst->callbacks.logger(inst->callbacks.componentEnvironment, core->name, status_of(status), category, "%s",
+                               message);
+}
+
+static const fmu_host host = {allocate, release, log_line, phase_names, "fmi2True or fmi2False"};
+
+#define ENTER(c, function, allowed)                                                        \
+    instance *inst = (instance *)(c);                                                      \
+    if (!inst) return fmi2Error;                                                           \
+    if (fmu_check_phase(&inst->core, function, allowed) != FMU_OK) return fmi2Error
+
+#define AFTER_INSTANTIATION (FMU_ANY_PHASE & ~FMU_INSTANTIATED)
+#define BEFORE_TERMINATION (FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP)
+
+/* ---- common functions ---- */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[])
+{
+    ENTER(c, "fmi2SetDebugLogging", FMU_ANY_PHASE);
+    return status_of(fmu_set_debug_logging(&inst->core, "fmi2SetDebugLogging", loggingOn, nCategories, categories));
+}
+
+static void log_refusal(const fmi2CallbackFunctions *functions, fmi2String instanceName, const char *problem,
+                        fmi2String fmuGUID, int token_problem)
+{
+    const fmu_model *model = &fmu_model_definition;
+    if (!functions->logger) return;
+    if (token_problem)
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, fmu_log_category_names[0],
+                          "fmi2Instantiate: %s (got \"%s\", expected \"%s\")", problem, fmuGUID ? fmuGUID : "(null)",
+                          model->instantiation_token);
+    else
+        functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
+                          fmu_log_category_names[0], "fmi2Instantiate: %s", problem);
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    const fmu_model *model = &fmu_model_definition;
+    instance *inst;
+    const char *problem = NULL;
+    int token_problem = 0;
+    (void)fmuResourceLocation;
+    (void)visible;
+
+    if (!functions || !functions->allocateMemory || !functions->freeMemory) return NULL;
+    if (!instanceName || !*instanceName) problem = "instanceName is missing";
+    else if (fmuType != fmi2CoSimulation) problem = "fmuType is not fmi2CoSimulation: this FMU is for co-simulation only";
+    else if (!fmuGUID || strcmp(fmuGUID, model->instantiation_token) != 0) {
+        problem = "fmuGUID does not match this FMU's guid";
+        token_problem = 1;
+    }
+    if (problem) {
+        log_refusal(functions, instanceName, problem, fmuGUID, token_problem);
+        return NULL;
+    }
+
+    inst = (instance *)functions->allocateMemory(1, sizeof(instance));
+    if (!inst) return NULL;
+    memset(inst, 0, sizeof *inst);
+    inst->callbacks = *functions;
+    if (fmu_instance_init(&inst->core, &host, instanceName, FMU_CO_SIMULATION, loggingOn) != 0) {
+        fmu_instance_release(&inst->core);
+        functions->freeMemory(inst);
+        return NULL;
+    }
+    fmu_log_call(&inst->core, "fmi2Instantiate: %s", instanceName);
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    instance *inst = (instance *)c;
+    fmi2CallbackFreeMemory free_memory;
+    if (!inst) return;
+    fmu_log_call(&inst->core, "fmi2FreeInstance");
+    free_memory = inst->callbacks.freeMemory;
+    fmu_instance_release(&inst->core);
+    free_memory(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+{
+    ENTER(c, "fmi2SetupExperiment", FMU_INSTANTIATED);
+    return status_of(fmu_setup_experiment(&inst->core, "fmi2SetupExperiment", toleranceDefined, tolerance, startTime,
+                                          stopTimeDefined, stopTime));
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{
+    ENTER(c, "fmi2EnterInitializationMode", FMU_INSTANTIATED);
+    fmu_enter_initialization(&inst->core);
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{
+    ENTER(c, "fmi2ExitInitializationMode", FMU_INITIALIZATION);
+    return status_of(fmu_exit_initialization(&inst->core, "fmi2ExitInitializationMode", FMU_STEP));
+}
+
+fmi2Status fmi2Terminate(fmi2Component c)
+{
+    ENTER(c, "fmi2Terminate", FMU_STEP);
+    fmu_set_phase(&inst->core, FMU_TERMINATED);
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c)
+{
+    ENTER(c, "fmi2Reset", FMU_ANY_PHASE);
+    fmu_reset(&inst->core);
+    return fmi2OK;
+}
+
+/* ---- getting and setting values ---- */
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    ENTER(c, "fmi2GetReal", AFTER_INSTANTIATION);
+    return status_of(fmu_get_values(&inst->core, "fmi2GetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES));
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
+{
+    ENTER(c, "fmi2GetInteger", AFTER_INSTANTIATION);
+    return status_of(fmu_get_values(&inst->core, "fmi2GetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS));
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
+{
+    ENTER(c, "fmi2GetBoolean", AFTER_INSTANTIATION);
+    return status_of(fmu_get_values(&inst->core, "fmi2GetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS));
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    ENTER(c, "fmi2SetReal", BEFORE_TERMINATION);
+    return status_of(fmu_set_values(&inst->core, "fmi2SetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES));
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
+{
+    ENTER(c, "fmi2SetInteger", BEFORE_TERMINATION);
+    return status_of(fmu_set_values(&inst->core, "fmi2SetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS));
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
+{
+    ENTER(c, "fmi2SetBoolean", BEFORE_TERMINATION);
+    return status_of(fmu_set_values(&inst->core, "fmi2SetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS));
+}
+
+/* No variable of any vesselfmu FMU is a String. */
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
+{
+    ENTER(c, "fmi2GetString", AFTER_INSTANTIATION);
+    return status_of(fmu_refuse_type(&inst->core, "fmi2GetString", "String", vr, nvr, value));
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
+{
+    ENTER(c, "fmi2SetString", BEFORE_TERMINATION);
+    return status_of(fmu_refuse_type(&inst->core, "fmi2SetString", "String", vr, nvr, value));
+}
+
+/* ---- FMU states ---- */
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    ENTER(c, "fmi2GetFMUstate", FMU_ANY_PHASE);
+    return status_of(fmu_get_state(&inst->core, "fmi2GetFMUstate", FMUstate));
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+{
+    ENTER(c, "fmi2SetFMUstate", FMU_ANY_PHASE);
+    return status_of(fmu_set_state(&inst->core, "fmi2SetFMUstate", FMUstate));
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+{
+    ENTER(c, "fmi2FreeFMUstate", FMU_ANY_PHASE);
+    return status_of(fmu_free_state(&inst->core, "fmi2FreeFMUstate", FMUstate));
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+{
+    ENTER(c, "fmi2SerializedFMUstateSize", FMU_ANY_PHASE);
+    return status_of(fmu_serialized_size(&inst->core, "fmi2SerializedFMUstateSize", FMUstate, size));
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
+{
+    ENTER(c, "fmi2SerializeFMUstate", FMU_ANY_PHASE);
+    return status_of(fmu_serialize(&inst->core, "fmi2SerializeFMUstate", FMUstate, (unsigned char *)serializedState,
+                                   size));
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate)
+{
+    ENTER(c, "fmi2DeSerializeFMUstate", FMU_ANY_PHASE);
+    return status_of(fmu_deserialize(&inst->core, "fmi2DeSerializeFMUstate", (const unsigned char *)serializedState,
+                                     size, FMUstate));
+}
+
+/* ---- capabilities this FMU does not declare: refused, as the standard asks ---- */
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[])
+{
+    ENTER(c, "fmi2GetDirectionalDerivative", FMU_ANY_PHASE);
+    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
+    return status_of(fmu_error(&inst->core, "fmi2GetDirectionalDerivative",
+                               "not provided (providesDirectionalDerivative=\"false\")"));
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    ENTER(c, "fmi2SetRealInputDerivatives", FMU_ANY_PHASE);
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return status_of(fmu_error(&inst->core, "fmi2SetRealInputDerivatives",
+                               "not supported (canInterpolateInputs=\"false\")"));
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[])
+{
+    ENTER(c, "fmi2GetRealOutputDerivatives", FMU_ANY_PHASE);
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return status_of(fmu_error(&inst->core, "fmi2GetRealOutputDerivatives",
+                               "not supported (maxOutputDerivativeOrder=\"0\")"));
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    ENTER(c, "fmi2CancelStep", FMU_ANY_PHASE);
+    return status_of(fmu_error(&inst->core, "fmi2CancelStep",
+                               "no step is pending: fmi2DoStep always completes synchronously"));
+}
+
+/* ---- stepping ---- */
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint)
+{
+    ENTER(c, "fmi2DoStep", FMU_STEP);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    return status_of(fmu_do_step(&inst->core, "fmi2DoStep", currentCommunicationPoint, communicationStepSize));
+}
+
+/* ---- status ---- */
+
+/* FMI 2.0 section 2.1.3: a status the slave cannot give is fmi2Discard, with a log message. The
+ * only statuses this FMU has are fmi2LastSuccessfulTime and fmi2Terminated: its steps are never
+ * asynchronous, so fmi2DoStepStatus and fmi2PendingStatus do not exist. */
+static fmi2Status not_available(instance *inst, const char *function)
+{
+    return status_of(fmu_warning(&inst->core, FMU_DISCARD, function,
+                                 "only fmi2LastSuccessfulTime (fmi2GetRealStatus) and fmi2Terminated "
+                                 "(fmi2GetBooleanStatus) are available"));
+}
+
+#define STATUS_PHASES (FMU_STEP | FMU_TERMINATED)
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
+{
+    ENTER(c, "fmi2GetStatus", STATUS_PHASES);
+    (void)s;
+    (void)value;
+    return not_available(inst, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    ENTER(c, "fmi2GetRealStatus", STATUS_PHASES);
+    if (!value) return status_of(fmu_error(&inst->core, "fmi2GetRealStatus", "argument value is NULL"));
+    if (s != fmi2LastSuccessfulTime) return not_available(inst, "fmi2GetRealStatus");
+    *value = fmu_last_successful_time(&inst->core);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
+{
+    ENTER(c, "fmi2GetIntegerStatus", STATUS_PHASES);
+    (void)s;
+    (void)value;
+    return not_available(inst, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    ENTER(c, "fmi2GetBooleanStatus", STATUS_PHASES);
+    if (!value) return status_of(fmu_error(&inst->core, "fmi2GetBooleanStatus", "argument value is NULL"));
+    if (s != fmi2Terminated) return not_available(inst, "fmi2GetBooleanStatus");
+    /* True once the FMU has reached the stopTime given to fmi2SetupExperiment. */
+    *value = fmu_reached_stop_time(&inst->core) ? fmi2True : fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
+{
+    ENTER(c, "fmi2GetStringStatus", STATUS_PHASES);
+    (void)s;
+    (void)value;
+    return not_available(inst, "fmi2GetStringStatus");
+}
+
+#if defined(__GNUC__) && !defined(_WIN32)
+#pragma GCC visibility pop
+#endif
