@@ -108,9 +108,13 @@ def archive_problems(fmu: Path) -> list[str]:
         return [*problems, "no modelDescription.xml at the root"]
     root = etree.fromstring(xml)
     cs = root.find("CoSimulation")
-    if cs is None or root.find("ModelExchange") is not None:
-        return [*problems, "not a Co-Simulation-only FMU"]
+    if cs is None:
+        return [*problems, "not a Co-Simulation FMU"]
     identifier = cs.get("modelIdentifier")
+    me = root.find("ModelExchange")
+    if me is not None and (me.get("modelIdentifier") != identifier or
+                           [f.get("name") for f in me.iter("File")] != [f.get("name") for f in cs.iter("File")]):
+        problems.append("ModelExchange has another binary or other sources than CoSimulation")
     files = {n for n in names if not n.endswith("/")}
     binaries = {n for n in files if n.startswith("binaries/")}
     expected = {f"binaries/{p}/{identifier}{PLATFORM_TARGETS[p].suffix}" for p in PLATFORMS}
@@ -227,8 +231,12 @@ def test_the_archive_checker_finds_a_broken_layout(fmus, tmp_path):
     broken = tmp_path / "Ship3DOF.fmu"
     with zipfile.ZipFile(fmus["Ship3DOF"]) as original, zipfile.ZipFile(broken, "w") as copy:
         for item in original.infolist():
-            if item.filename not in ("binaries/win64/Ship3DOF.dll", "sources/rk4.c", "documentation/index.html"):
+            if item.filename not in ("binaries/win64/Ship3DOF.dll", "sources/rk4.c", "documentation/index.html",
+                                     "modelDescription.xml"):
                 copy.writestr(item, original.read(item.filename))
+        xml = original.read("modelDescription.xml").replace(b'<ModelExchange modelIdentifier="Ship3DOF"',
+                                                            b'<ModelExchange modelIdentifier="Ship3DOF_me"')
+        copy.writestr("modelDescription.xml", xml)
         copy.writestr("model.txt", "")
         copy.writestr("../escape.txt", "")
         copy.writestr("binaries/linux32/Ship3DOF.so", "")
@@ -239,7 +247,8 @@ def test_the_archive_checker_finds_a_broken_layout(fmus, tmp_path):
                      "binaries/win64/Ship3DOF.dll: missing", "binaries/linux32/Ship3DOF.so: not a binary",
                      "sources/rk4.c: listed in SourceFiles, not in the archive",
                      "sources/extra.c: a C file not listed", "no documentation/index.html",
-                     "resources/: an empty directory entry"):
+                     "resources/: an empty directory entry",
+                     "ModelExchange has another binary or other sources than CoSimulation"):
         assert expected in problems, problems
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import fmpy
 import numpy as np
 import pytest
-from conftest import MODELS, VESSEL_MODELS
+from conftest import MODELS, SPECS, VESSEL_MODELS
 from fmpy.validation import validate_fmu
 from lxml import etree
 
@@ -56,9 +56,13 @@ def test_value_references_are_unique_across_types_and_banded(fmus, model):
     _, md = unpack(fmus[model])
     refs = [v.valueReference for v in md.modelVariables]
     assert len(refs) == len(set(refs))
-    bands = {"output": range(1, 1001), "input": range(1001, 2001), "parameter": range(2001, 10000)}
+    bands = {"output": range(1, 1001), "input": range(1001, 2001), "parameter": range(2001, 10000),
+             "local": range(10001, 20001), "derivative": range(20001, 30001)}
     for v in md.modelVariables:
-        assert v.valueReference in bands[v.causality], (v.name, v.valueReference)
+        band = "derivative" if v.derivative is not None else v.causality
+        assert v.valueReference in bands[band], (v.name, v.valueReference)
+    derivatives = [u.variable for u in md.derivatives]
+    assert [d.valueReference for d in derivatives] == list(range(20001, 20001 + len(derivatives)))
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -72,13 +76,26 @@ def test_every_real_variable_has_a_declared_unit_and_a_description(fmus, model):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_model_structure_lists_every_output_and_each_calculated_output_as_initial_unknown(fmus, model):
+def test_model_structure_lists_every_output_and_the_knowns_it_is_computed_from(fmus, model):
+    """Outputs depend on the continuous states (unless they are one) and on no input but those their table entry
+    names; the initial unknowns are the calculated outputs, states and derivatives, each once."""
     _, md = unpack(fmus[model])
+    spec = SPECS[model]
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     assert [u.variable for u in md.outputs] == outputs
-    assert all(u.dependencies == [] for u in md.outputs)  # no direct feed-through from inputs
-    calculated = [v for v in outputs if v.initial == "calculated"]
-    assert [u.variable for u in md.initialUnknowns] == calculated
+    states = [u.variable.derivative for u in md.derivatives]
+    assert len(states) == (spec.n_states if spec.model_exchange else 0)
+    for unknown in md.outputs:
+        declared = spec.by_name()[unknown.variable.name].depends_on
+        inputs = [d for d in unknown.dependencies if d.causality == "input"]
+        assert all(declared is None or d.name in declared for d in inputs), unknown.variable.name
+        others = [d for d in unknown.dependencies if d.causality != "input"]
+        assert others == ([] if unknown.variable in states else sorted(states, key=md.modelVariables.index)), \
+            unknown.variable.name
+        if not spec.model_exchange:  # Co-Simulation only: outputs are computed at the end of a step
+            assert unknown.dependencies == []
+    calculated = [v for v in [*outputs, *states, *(u.variable for u in md.derivatives)] if v.initial == "calculated"]
+    assert [u.variable for u in md.initialUnknowns] == sorted(set(calculated), key=md.modelVariables.index)
     for unknown in md.initialUnknowns:  # None: the attribute is absent, "depends on all knowns"
         assert all(d.initial == "exact" or d.causality == "input" for d in unknown.dependencies or [])
 
@@ -93,7 +110,7 @@ def test_packaged_files_are_what_the_variable_table_generates_now(fmus, model):
         table = z.read(f"sources/{model}_variables.c").decode()
         header = z.read(f"sources/{model}_variables.h").decode()
         docs = z.read("documentation/index.html").decode()
-    sources = [f.get("name") for f in etree.fromstring(xml).iter("File")]
+    sources = [f.get("name") for f in etree.fromstring(xml).find("CoSimulation").iter("File")]
     assert xml == model_description(spec, token, sources)
     assert table == c_tables.table_source(spec)
     assert header == c_tables.header(spec, token)

@@ -81,6 +81,34 @@ def test_an_include_requires_only_what_its_file_declares_and_allows_to_be_0(tmp_
         load_model(variant(tmp_path, 'positive = ["d22"]', new, model="TrajectoryTracker"))
 
 
+def test_an_internal_state_that_model_exchange_exposes_needs_a_unit(tmp_path):
+    """LOSGuidance's active segment is a continuous state of its Model Exchange, so a variable with a unit."""
+    path = variant(tmp_path, 'name = "segment"\nunit = "1"\n', 'name = "segment"\n', model="LOSGuidance")
+    with pytest.raises(ValueError, match="internal state segment needs a unit and a description"):
+        load_model(path)
+
+
+def test_model_exchange_variables_follow_the_state_vector():
+    """Vessel6DOF's state vector: x .. r, then the quaternion, which its outputs quat_* show; LOSGuidance's: e_int,
+    then the segment, a local variable of its own."""
+    spec = load_model(MODEL_DESCRIPTIONS / "Vessel6DOF.toml")
+    assert [v.name for v in spec.continuous_states()] == ["x", "y", "z", "u", "v", "w", "p", "q", "r", "quat_eta",
+                                                          "quat_eps1", "quat_eps2", "quat_eps3"]
+    assert [(v.name, v.value_reference, v.unit) for v in spec.derivatives()][::12] == [
+        ("der(x)", 20001, "m/s"), ("der(quat_eps3)", 20013, "1/s")]
+    guidance = load_model(MODEL_DESCRIPTIONS / "LOSGuidance.toml")
+    assert [(v.name, v.value_reference, v.causality) for v in guidance.continuous_states()] == [
+        ("e_int", 1, "output"), ("segment", 10001, "local")]
+    assert load_model(MODEL_DESCRIPTIONS / "WaveGenerator.toml").continuous_states() == []
+
+
+def test_the_unit_of_a_derivative_is_the_states_per_second():
+    assert [variables.derivative_unit(u) for u in ("m", "m/s", "rad.s", "1", "rad/s2")] == [
+        "m/s", "m/s2", "rad", "1/s", "rad/s3"]
+    with pytest.raises(ValueError, match="no unit for the time derivative of 'm3'"):
+        variables.derivative_unit("m3")
+
+
 def test_an_include_requiring_positive_tightens_only_that_model():
     tracker = load_model(MODEL_DESCRIPTIONS / "TrajectoryTracker.toml").by_name()["d22"]
     ship = load_model(MODEL_DESCRIPTIONS / "Ship3DOFSimplified.toml").by_name()["d22"]

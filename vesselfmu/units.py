@@ -52,6 +52,7 @@ UNITS: dict[str, Unit] = {
         Unit("N", {"kg": 1, "m": 1, "s": -2}),
         Unit("N.m", {"kg": 1, "m": 2, "s": -2}),
         Unit("rad/s2", {"rad": 1, "s": -2}),
+        Unit("rad/s3", {"rad": 1, "s": -3}),  # a rudder's angular acceleration, per second: its derivative
         Unit("rad.s", {"rad": 1, "s": 1}),
         Unit("N.m/rad", {"kg": 1, "m": 2, "s": -2, "rad": -1}),
         Unit("N.m/(rad.s)", {"kg": 1, "m": 2, "s": -3, "rad": -1}),
@@ -71,3 +72,14 @@ def unit(name: str) -> Unit:
         return UNITS[name]
     except KeyError:
         raise ValueError(f"unknown unit {name!r}; add it to vesselfmu/units.py (known: {', '.join(UNITS)})") from None
+
+
+def derivative_unit(name: str) -> str:
+    """The unit of a quantity's time derivative: the first unit here whose dimension is name's per second."""
+    base = dict(unit(name).base)
+    base["s"] = base.get("s", 0) - 1
+    wanted = {k: e for k, e in base.items() if e}
+    for candidate in UNITS.values():
+        if candidate.base == wanted:
+            return candidate.name
+    raise ValueError(f"no unit for the time derivative of {name!r}; add one of that dimension to vesselfmu/units.py")

@@ -8,7 +8,11 @@ A model's file may include what several models share, from modelDescription/shar
 and so for each table. Every file is valid TOML on its own and each variable is declared in one file.
 
 Value references are banded by role and unique across types: states and other outputs from 1,
-inputs from 1001, model parameters from 2001, solver settings common to all FMUs from 9001.
+inputs from 1001, model parameters from 2001, solver settings common to all FMUs from 9001. A model
+integrated by a solver also has Model Exchange, whose continuous-state vector is the layer's state
+vector ([[state]] variables, then [[internal_state]] elements), and every continuous state must be a
+variable: its internal states are local variables from 10001 (the j-th element 10001 + j) and the
+derivative of state-vector element k is der(<state>) at 20001 + k. Those are derived here, not declared.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .units import unit
+from .units import derivative_unit, unit
 
 PACKAGE = Path(__file__).resolve().parent
 REPOSITORY = PACKAGE.parent
@@ -33,7 +37,8 @@ FMU_SOURCES = DATA / "fmu_src"
 SHARED_TOML = MODEL_DESCRIPTIONS / "shared"
 COMMON_TOML = SHARED_TOML / "common.toml"
 
-BANDS = {"state": 1, "output": 1, "input": 1001, "parameter": 2001, "solver": 9001}
+BANDS = {"state": 1, "output": 1, "input": 1001, "parameter": 2001, "solver": 9001, "internal": 10001,
+         "derivative": 20001}
 ROLES = ("state", "output", "input", "parameter")  # table names in a model's TOML, in value-reference order
 
 
@@ -43,7 +48,7 @@ class Variable:
 
     name: str  # FMI name; array elements use structured names, e.g. wind_CX[3] or MA[1,2]
     value_reference: int
-    role: str  # state | output | input | parameter | solver
+    role: str  # state | output | input | parameter | solver | internal | derivative
     type: str  # Real | Integer | Boolean
     unit: str | None
     description: str
@@ -56,10 +61,12 @@ class Variable:
     exact_output: bool  # an output whose start value is given (and seeds internal states)
     c_name: str  # the C struct member (or state index) that holds it
     c_index: tuple[int, ...]  # element of an array member, 0-based
+    derivative_of: str | None = None  # a state derivative's state
 
     @property
     def causality(self) -> str:
-        return {"state": "output", "output": "output", "input": "input"}.get(self.role, "parameter")
+        return {"state": "output", "output": "output", "input": "input", "internal": "local",
+                "derivative": "local"}.get(self.role, "parameter")
 
     @property
     def variability(self) -> str:
@@ -73,6 +80,8 @@ class Variable:
             return "exact"
         if self.role == "output":
             return "exact" if self.exact_output else "calculated"
+        if self.role in ("internal", "derivative"):
+            return "calculated"  # an internal state is seeded from exact outputs (or 0), not set
         return None  # inputs carry a start value but no initial attribute
 
     @property
@@ -83,6 +92,7 @@ class Variable:
             "input": "FMU_SECTION_INPUTS",
             "parameter": "FMU_SECTION_PARAMETERS",
             "solver": "FMU_SECTION_SOLVER",
+            "internal": "FMU_SECTION_STATES",
         }[self.role]
 
 
@@ -106,9 +116,17 @@ class ModelSpec:
     documentation: dict[str, str]
     variables: list[Variable]
     members: list[Member]
-    internal_states: list[tuple[str, int]] = field(default_factory=list)  # (name, size): state, not FMI variables
+    internal_states: list[tuple[str, int]] = field(default_factory=list)  # (name, size): in the state vector
     toml_paths: list[Path] = field(default_factory=list)
     exact_flow: bool = False  # the model advances its state exactly; no solver, so no solver settings
+    # Model Exchange's extra variables, in value-reference order: the internal states, then der(<state>) of every
+    # element of the state vector. Empty for an exact-flow model, which has no Model Exchange.
+    local_variables: list[Variable] = field(default_factory=list)
+
+    @property
+    def model_exchange(self) -> bool:
+        """A solver integrates the model, so a foreign solver can: it offers Model Exchange too."""
+        return not self.exact_flow
 
     def by_name(self) -> dict[str, Variable]:
         return {v.name: v for v in self.variables}
@@ -119,6 +137,21 @@ class ModelSpec:
     @property
     def n_states(self) -> int:
         return len(self.of_role("state")) + sum(size for _, size in self.internal_states)
+
+    def continuous_states(self) -> list[Variable]:
+        """The variables of the state vector, in its order (Model Exchange's continuous states): the states, then
+        each internal-state element as the output of its name that shows it (the 6-DOF quaternion) or else as
+        a local variable. None without Model Exchange."""
+        if not self.model_exchange:
+            return []
+        shown = {v.name: v for v in [*self.of_role("output"), *self.local_variables] if v.role != "derivative"}
+        internal = [shown[name] for name, size in self.internal_states
+                    for name, _ in _element_names(name, (size,) if size > 1 else ())]
+        return sorted(self.of_role("state"), key=lambda v: v.value_reference) + internal
+
+    def derivatives(self) -> list[Variable]:
+        """der(<state>) of each continuous state, in state-vector order."""
+        return [v for v in self.local_variables if v.role == "derivative"]
 
 
 C_TYPES = {"Real": "double", "Integer": "int", "Boolean": "int"}
@@ -300,7 +333,8 @@ def load_model(path: Path) -> ModelSpec:
     if integration == "solver":
         _load_entries(common.get("solver", []), "solver", BANDS["solver"], str(COMMON_TOML), variables, members)
 
-    internal = [(e["name"], int(e.get("size", 1))) for e in _entries(data, "internal_state", where, included)]
+    internal_entries = _entries(data, "internal_state", where, included)
+    internal = [(e["name"], int(e.get("size", 1))) for e in internal_entries]
     spec = ModelSpec(
         identifier=model["identifier"], title=model["title"], description=model["description"],
         physics_sources=list(model["physics"]), default_experiment=dict(model["default_experiment"]),
@@ -308,21 +342,60 @@ def load_model(path: Path) -> ModelSpec:
         variables=variables, members=members, internal_states=internal, toml_paths=[path, *included, COMMON_TOML],
         exact_flow=integration == "exact",
     )
+    if spec.model_exchange:
+        spec.local_variables = _local_variables(spec, internal_entries, where)
     _check(spec, where)
     return spec
 
 
+_INTERNAL_KEYS = {"name", "size", "unit", "description"}
+
+
+def _local_variables(spec: ModelSpec, internal_entries: list[dict[str, Any]], where: str) -> list[Variable]:
+    """Model Exchange's variables beyond the table: each internal state that no output of its name shows, as a
+    local variable, and der(<state>) of the whole state vector."""
+    outputs = {v.name for v in spec.of_role("output")}
+    internal: list[Variable] = []
+    for entry in internal_entries:
+        unknown = set(entry) - _INTERNAL_KEYS
+        if unknown:
+            raise ValueError(f"{where}: internal state {entry.get('name')!r} has unknown keys {sorted(unknown)}")
+        name = entry["name"]
+        size = int(entry.get("size", 1))
+        elements = _element_names(name, (size,) if size > 1 else ())
+        if all(element in outputs for element, _ in elements):
+            continue
+        if "unit" not in entry or "description" not in entry:
+            raise ValueError(f"{where}: internal state {name} needs a unit and a description: Model Exchange "
+                             "exposes it as a variable")
+        unit(entry["unit"])
+        for element, index in elements:
+            internal.append(Variable(
+                name=element, value_reference=BANDS["internal"] + len(internal), role="internal", type="Real",
+                unit=entry["unit"], description=entry["description"], start=None, min=None, max=None,
+                positive=False, tunable=False, depends_on=None, exact_output=False, c_name=name, c_index=index))
+    spec.local_variables = internal
+    derivatives = [Variable(
+        name=f"der({state.name})", value_reference=BANDS["derivative"] + k, role="derivative", type="Real",
+        unit=derivative_unit(state.unit or "1"), description=f"Time derivative of {state.name}", start=None,
+        min=None, max=None, positive=False, tunable=False, depends_on=None, exact_output=False, c_name=state.c_name,
+        c_index=state.c_index, derivative_of=state.name) for k, state in enumerate(spec.continuous_states())]
+    return internal + derivatives
+
+
 def _check(spec: ModelSpec, where: str) -> None:
-    names = [v.name for v in spec.variables]
+    every = [*spec.variables, *spec.local_variables]
+    names = [v.name for v in every]
     duplicates = {n for n in names if names.count(n) > 1}
     if duplicates:
         raise ValueError(f"{where}: variables declared twice: {sorted(duplicates)}")
-    vrs = [v.value_reference for v in spec.variables]
+    vrs = [v.value_reference for v in every]
     if len(set(vrs)) != len(vrs):
         raise ValueError(f"{where}: value references collide; a band overflowed")
-    for band, nxt in (("output", "input"), ("input", "parameter"), ("parameter", "solver")):
+    for band, nxt in (("output", "input"), ("input", "parameter"), ("parameter", "solver"),
+                      ("solver", "internal"), ("internal", "derivative")):
         roles = ("state", "output") if band == "output" else (band,)
-        top = max((v.value_reference for v in spec.of_role(*roles)), default=0)
+        top = max((v.value_reference for v in every if v.role in roles), default=0)
         if top >= BANDS[nxt]:
             raise ValueError(f"{where}: the {band} band overflows into the {nxt} band")
     by_name = spec.by_name()

@@ -1,4 +1,5 @@
-"""modelDescription.xml (FMI 2.0 Co-Simulation) from a variable table."""
+"""modelDescription.xml (FMI 2.0 Co-Simulation, and Model Exchange for a model integrated by a solver) from a
+variable table."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from lxml import etree
 
 from .. import __version__
 from ..units import unit
-from ..variables import FMU_SOURCES, ModelSpec
+from ..variables import FMU_SOURCES, ModelSpec, Variable
 
 SHARED_C_SOURCES = ["fmi2/fmi2_cosim.c", "fmi2/rk4.c", "fmi2/dopri5.c"]
 SHARED_C_HEADERS = ["shared/fmu_model.h", "fmi2/rk4.h", "fmi2/dopri5.h"]
@@ -19,19 +20,27 @@ LOG_CATEGORIES = {  # the names fmu_src/fmi2/fmi2_cosim.c knows; tests check tha
     "logCalls": "Every FMI function call",
 }
 
-# Capability flags: each is backed by code in fmu_src/fmi2 and by a test in tests/test_fmi_behaviour.py.
+# Capability flags: each is backed by code in fmu_src and by a test in tests/test_fmi_behaviour.py or
+# tests/test_model_exchange.py. The first ones are those of both interfaces.
 CAPABILITIES = {
     "needsExecutionTool": "false",
-    "canHandleVariableCommunicationStepSize": "true",
-    "canInterpolateInputs": "false",
-    "maxOutputDerivativeOrder": "0",
-    "canRunAsynchronuously": "false",
     "canBeInstantiatedOnlyOncePerProcess": "false",
     "canNotUseMemoryManagementFunctions": "false",
     "canGetAndSetFMUstate": "true",
     "canSerializeFMUstate": "true",
     "providesDirectionalDerivative": "false",
 }
+# fmi2CompletedIntegratorStep runs the model's projection (a quaternion normalised, a waypoint passed).
+MODEL_EXCHANGE_CAPABILITIES = {"completedIntegratorStepNotNeeded": "false"}
+
+
+def cosimulation_capabilities(spec: ModelSpec) -> dict[str, str]:
+    return {
+        "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false",
+        "maxOutputDerivativeOrder": "0",
+        "canRunAsynchronuously": "false",
+    }
 
 
 def c_files(spec: ModelSpec) -> list[Path]:
@@ -76,6 +85,70 @@ def _fmt(x: float) -> str:
     return repr(float(x))
 
 
+def log_categories_and_default_experiment(root: etree._Element, spec: ModelSpec) -> None:
+    """<LogCategories> and <DefaultExperiment>, the same in FMI 2.0 and 3.0."""
+    categories = etree.SubElement(root, "LogCategories")
+    for name, description in LOG_CATEGORIES.items():
+        etree.SubElement(categories, "Category", {"name": name, "description": description})
+    de = spec.default_experiment
+    etree.SubElement(root, "DefaultExperiment", {
+        "startTime": _fmt(de["start"]), "stopTime": _fmt(de["stop"]), "stepSize": _fmt(de["step"])})
+
+
+def type_attributes(v: Variable) -> dict[str, str]:
+    """unit, displayUnit, min, max and start of a variable, as FMI 2.0's type element and FMI 3.0's variable
+    element write them (a start only where the variable's initial allows one)."""
+    attrs: dict[str, str] = {}
+    if v.type == "Real" and v.unit:
+        attrs["unit"] = v.unit
+        preferred = unit(v.unit).preferred_display
+        if preferred:
+            attrs["displayUnit"] = preferred
+    if v.min is None and v.positive:
+        attrs["min"] = "0.0"  # the closest an inclusive bound comes to "> 0"
+    if v.min is not None:
+        attrs["min"] = _fmt(v.min) if v.type == "Real" else str(int(v.min))
+    if v.max is not None:
+        attrs["max"] = _fmt(v.max) if v.type == "Real" else str(int(v.max))
+    if v.start is not None and v.initial != "calculated":
+        attrs["start"] = start_literal(v, v.start)
+    return attrs
+
+
+def start_literal(v: Variable, value: float) -> str:
+    if v.type == "Real":
+        return _fmt(value)
+    if v.type == "Boolean":
+        return "true" if value else "false"
+    return str(int(value))
+
+
+def output_dependencies(spec: ModelSpec, v: Variable) -> list[Variable]:
+    """The knowns an output is computed from, in Model Exchange (inputs, continuous states, time): the state vector
+    and the inputs its depends_on names (all of them for "all"); nothing for an output that is a continuous state
+    itself (FMI leaves that self-dependency implicit). A Co-Simulation-only FMU (an exact flow) computes its outputs
+    at the end of a step under the inputs held over it, so at a communication point they depend on no known."""
+    if not spec.model_exchange:
+        return []
+    states = spec.continuous_states()
+    if v in states:
+        return []
+    inputs = spec.of_role("input")
+    if v.depends_on is not None:
+        inputs = [i for i in inputs if i.name in v.depends_on]
+    return states + inputs
+
+
+def initial_unknowns(spec: ModelSpec) -> list[Variable]:
+    """The outputs computed in initialization, and with Model Exchange the state variables and derivatives that
+    are (each once, in value-reference order); an unknown's knowns are those of its depends_on, or all."""
+    unknowns = {v.name: v for v in spec.variables if v.causality == "output" and v.initial == "calculated"}
+    for v in [*spec.continuous_states(), *spec.derivatives()]:
+        if v.initial == "calculated":
+            unknowns.setdefault(v.name, v)
+    return sorted(unknowns.values(), key=lambda v: v.value_reference)
+
+
 def model_description(spec: ModelSpec, token: str, source_files: list[str]) -> bytes:
     root = etree.Element("fmiModelDescription", {
         "fmiVersion": "2.0",
@@ -88,63 +161,53 @@ def model_description(spec: ModelSpec, token: str, source_files: list[str]) -> b
         "variableNamingConvention": "structured",
         "numberOfEventIndicators": "0",
     })
-    cs = etree.SubElement(root, "CoSimulation", {"modelIdentifier": spec.identifier, **CAPABILITIES})
-    files = etree.SubElement(cs, "SourceFiles")
-    for name in source_files:
-        etree.SubElement(files, "File", {"name": name})
+    interfaces = [("ModelExchange", {**CAPABILITIES, **MODEL_EXCHANGE_CAPABILITIES})] if spec.model_exchange else []
+    interfaces.append(("CoSimulation", {**CAPABILITIES, **cosimulation_capabilities(spec)}))
+    for element, capabilities in interfaces:
+        interface = etree.SubElement(root, element, {"modelIdentifier": spec.identifier, **capabilities})
+        files = etree.SubElement(interface, "SourceFiles")
+        for name in source_files:
+            etree.SubElement(files, "File", {"name": name})
 
-    unit_definitions(root, {v.unit for v in spec.variables if v.unit})
+    every = sorted([*spec.variables, *spec.local_variables], key=lambda v: v.value_reference)
+    unit_definitions(root, {v.unit for v in every if v.unit})
 
-    categories = etree.SubElement(root, "LogCategories")
-    for name, description in LOG_CATEGORIES.items():
-        etree.SubElement(categories, "Category", {"name": name, "description": description})
-
-    de = spec.default_experiment
-    etree.SubElement(root, "DefaultExperiment", {
-        "startTime": _fmt(de["start"]), "stopTime": _fmt(de["stop"]), "stepSize": _fmt(de["step"])})
+    log_categories_and_default_experiment(root, spec)
 
     model_variables = etree.SubElement(root, "ModelVariables")
-    ordered = sorted(spec.variables, key=lambda v: v.value_reference)
-    index = {v.name: i + 1 for i, v in enumerate(ordered)}
-    for v in ordered:
+    index = {v.name: i + 1 for i, v in enumerate(every)}
+    for v in every:
         attrs = {"name": v.name, "valueReference": str(v.value_reference), "description": v.description,
                  "causality": v.causality, "variability": v.variability}
         if v.initial:
             attrs["initial"] = v.initial
         sv = etree.SubElement(model_variables, "ScalarVariable", attrs)
-        type_attrs: dict[str, str] = {}
-        if v.type == "Real" and v.unit:
-            type_attrs["unit"] = v.unit
-            preferred = unit(v.unit).preferred_display
-            if preferred:
-                type_attrs["displayUnit"] = preferred
-        if v.min is None and v.positive:
-            type_attrs["min"] = "0.0"  # the closest an inclusive bound comes to "> 0"
-        if v.min is not None:
-            type_attrs["min"] = _fmt(v.min) if v.type == "Real" else str(int(v.min))
-        if v.max is not None:
-            type_attrs["max"] = _fmt(v.max) if v.type == "Real" else str(int(v.max))
-        if v.start is not None and v.initial != "calculated":
-            if v.type == "Real":
-                type_attrs["start"] = _fmt(v.start)
-            elif v.type == "Boolean":
-                type_attrs["start"] = "true" if v.start else "false"
-            else:
-                type_attrs["start"] = str(int(v.start))
+        type_attrs = type_attributes(v)
+        if v.derivative_of:
+            type_attrs["derivative"] = str(index[v.derivative_of])
         etree.SubElement(sv, v.type, type_attrs)
 
     structure = etree.SubElement(root, "ModelStructure")
-    outputs = [v for v in ordered if v.causality == "output"]
     out_el = etree.SubElement(structure, "Outputs")
-    for v in outputs:
-        # Outputs are functions of the state only: none depends directly on an input.
-        etree.SubElement(out_el, "Unknown", {"index": str(index[v.name]), "dependencies": ""})
-    initial_unknowns = [v for v in ordered if v.causality == "output" and v.initial == "calculated"]
-    if initial_unknowns:
+    for v in every:
+        if v.causality == "output":
+            etree.SubElement(out_el, "Unknown", {"index": str(index[v.name]), "dependencies": _indices(
+                index, output_dependencies(spec, v))})
+    if spec.model_exchange:
+        # No dependencies attribute: a derivative may depend on every known.
+        derivatives = etree.SubElement(structure, "Derivatives")
+        for v in spec.derivatives():
+            etree.SubElement(derivatives, "Unknown", {"index": str(index[v.name])})
+    unknowns = initial_unknowns(spec)
+    if unknowns:
         init_el = etree.SubElement(structure, "InitialUnknowns")
-        for v in initial_unknowns:
+        for v in unknowns:
             attrs = {"index": str(index[v.name])}
             if v.depends_on is not None:  # absent: depends on every known, the safe statement
-                attrs["dependencies"] = " ".join(str(i) for i in sorted(index[d] for d in v.depends_on))
+                attrs["dependencies"] = _indices(index, [spec.by_name()[d] for d in v.depends_on])
             etree.SubElement(init_el, "Unknown", attrs)
     return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
+
+
+def _indices(index: dict[str, int], variables: list[Variable]) -> str:
+    return " ".join(str(i) for i in sorted(index[v.name] for v in variables))
