@@ -20,8 +20,8 @@ LOG_CATEGORIES = {  # the names fmu_src/fmi2/fmi2_cosim.c knows; tests check tha
     "logCalls": "Every FMI function call",
 }
 
-# Capability flags: each is backed by code in fmu_src and by a test in tests/test_fmi_behaviour.py or
-# tests/test_model_exchange.py. The first ones are those of both interfaces.
+# Capability flags: each is backed by code in fmu_src and by a test in tests/fmi/test_fmi_behaviour.py or
+# tests/fmi/test_model_exchange.py. The first ones are those of both interfaces.
 CAPABILITIES = {
     "needsExecutionTool": "false",
     "canBeInstantiatedOnlyOncePerProcess": "false",
@@ -58,7 +58,8 @@ def instantiation_token(spec: ModelSpec) -> str:
     """A hash of everything the binary and the XML are made from, formatted as a GUID."""
     digest = hashlib.sha256()
     codegen = sorted(Path(__file__).resolve().parent.glob("*.py"))
-    for path in [*spec.toml_paths, *c_files(spec), *codegen, Path(__file__).resolve().parent.parent / "variables.py"]:
+    package = Path(__file__).resolve().parent.parent
+    for path in [*spec.toml_paths, *c_files(spec), *codegen, package / "variables.py", package / "units.py"]:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     h = digest.hexdigest()
@@ -101,9 +102,9 @@ def type_attributes(v: Variable) -> dict[str, str]:
     attrs: dict[str, str] = {}
     if v.type == "Real" and v.unit:
         attrs["unit"] = v.unit
-        preferred = unit(v.unit).preferred_display
-        if preferred:
-            attrs["displayUnit"] = preferred
+        shown = v.display_unit or unit(v.unit).preferred_display
+        if shown and shown != v.unit:
+            attrs["displayUnit"] = shown
     if v.min is None and v.positive:
         attrs["min"] = "0.0"  # the closest an inclusive bound comes to "> 0"
     if v.min is not None:

@@ -27,6 +27,8 @@ from vesselfmu import cross_check
 from vesselfmu.binary_formats import IMAGE_FILE_MACHINE_AMD64, FormatError, fat_slices, read_macho, read_pe
 from vesselfmu.build import PLATFORM_TARGETS, PLATFORMS
 
+pytestmark = [pytest.mark.external, pytest.mark.fmu_builds("every platform")]
+
 TOP_LEVEL = {"modelDescription.xml", "binaries", "sources", "documentation"}
 PLAIN_SEGMENT = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 
@@ -363,5 +365,8 @@ def test_an_importer_that_ignores_the_input_file_misses_the_reference(tree, mode
 
 
 def test_most_fmus_with_inputs_get_a_varying_schedule():
+    """The exceptions have inputs that are all 0 by default: a ship's orders and disturbances
+    (MarinerShip), the vessel's motion a generator reads (WaveGenerator), or a component that does
+    nothing unconnected (RudderForce)."""
     with_inputs = [m for m in MODELS if SPECS[m].of_role("input")]
-    assert len(STEPPED) >= len(with_inputs) - 2, sorted(set(with_inputs) - set(STEPPED))
+    assert len(STEPPED) >= len(with_inputs) - 3, sorted(set(with_inputs) - set(STEPPED))

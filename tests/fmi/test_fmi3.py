@@ -96,7 +96,7 @@ def test_every_fmi2_variable_is_one_fmi3_scalar_or_array_element_with_the_same_a
                 assert variable.get(attribute) == typed.get(attribute), (element, attribute)
             assert variable.get("description").startswith(sv.get("description")), element
             if starts:
-                assert float(starts[k]) == float(typed.get("start")), element
+                assert starts[k] == typed.get("start"), element
             else:
                 assert typed.get("start") is None, element
             seen.append(element)

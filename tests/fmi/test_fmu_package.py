@@ -143,6 +143,8 @@ def test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api(fmus, 
     assert set(needed) <= {"libc.so.6", "libm.so.6"}
 
 
+@pytest.mark.external
+@pytest.mark.fmu_builds("every platform")
 @pytest.mark.parametrize("model", MODELS)
 def test_windows_dll_exports_exactly_the_fmi2_cosimulation_api(fmus, model):
     dll = read_pe(_packaged(fmus, model, f"binaries/win64/{model}.dll"))
@@ -150,6 +152,8 @@ def test_windows_dll_exports_exactly_the_fmi2_cosimulation_api(fmus, model):
     assert set(dll.exports) == fmi2_cosimulation_api()
 
 
+@pytest.mark.external
+@pytest.mark.fmu_builds("every platform")
 @pytest.mark.parametrize("model", MODELS)
 def test_macos_dylib_exports_exactly_the_fmi2_cosimulation_api_in_both_slices(fmus, model):
     data = _packaged(fmus, model, f"binaries/darwin64/{model}.dylib")
@@ -176,6 +180,12 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "fmpy", *args], capture_output=True, text=True)
 
 
+# Components whose every input is 0 by default, so that one left unconnected in a system acts on nothing:
+# a rudder without its order stays amidships.
+INERT_UNCONNECTED = ["RudderForce"]
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("model", MODELS)
 def test_fmpy_simulate_from_the_command_line_with_defaults(fmus, model, tmp_path):
     out = tmp_path / "result.csv"
@@ -186,6 +196,8 @@ def test_fmpy_simulate_from_the_command_line_with_defaults(fmus, model, tmp_path
     assert result["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
     if model in VESSEL_MODELS:  # the default inputs drive the default vessel forward: it moves
         assert np.hypot(result["x"][-1], result["y"][-1]) > 1.0
+    elif model in INERT_UNCONNECTED:  # without its orders and inputs, it does nothing
+        assert all(np.all(result[name] == 0.0) for name in result.dtype.names[1:])
     else:  # a controller with its default command acts
         assert any(np.ptp(result[name]) > 0 for name in result.dtype.names[1:])
 

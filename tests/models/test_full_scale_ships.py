@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 from reference import container_reference, mariner_reference
+from scipy.optimize import brentq
 
 from vesselfmu.runner import FMU, FMUError, simulate
 from vesselfmu.variables import parameter_defaults
@@ -197,11 +198,37 @@ def test_an_external_surge_force_accelerates_the_mariner_as_its_mass_plus_added_
     assert u / 1e-5 == pytest.approx(1e6 / mass, rel=1e-6)
 
 
-def test_the_mariner_at_rest_in_the_water_fails_the_step_and_says_why(fmus):
+@pytest.mark.parametrize("u", [-7.7175, -2.0 * 7.7175])
+def test_the_mariner_stopped_or_going_astern_fails_the_step_and_says_why(fmus, u):
     with FMU(fmus[MARINER]) as fmu:
-        fmu.initialize({"u": -7.7175})
-        with pytest.raises(FMUError, match=r"fmi2DoStep.*speed through the water U = .* is 0"):
+        fmu.initialize({"u": u})
+        with pytest.raises(FMUError, match=rf"fmi2DoStep.*going ahead.*U0 \+ u = {u + 7.7175:g} m/s \(u = {u:g} m/s, "
+                                           r"v = 0 m/s, U = [0-9.e+-]+ m/s\)"):
             fmu.step(0.1, at=0.0)
+
+
+def mariner_step_at(path, speed: float, **start: float) -> None:
+    """One step from straight running at `speed` through the water."""
+    with FMU(path) as fmu:
+        fmu.initialize({"u": speed - 7.7175, **start})
+        fmu.step(0.1, at=0.0)
+
+
+def test_below_half_its_nominal_speed_the_mariner_fails_the_step_and_says_why(fmus):
+    """At U0 + u = 0.01 m/s the expansion would be evaluated at u' = u / U = -771 (Xuuu u'^3 alone
+    makes u_dot = 73 m/s^2). Straight ahead u' = 1 - U0 / U passes -1 at U0 / 2, the default U_min."""
+    for speed in (0.01, 0.49 * 7.7175):
+        with pytest.raises(FMUError, match=rf"fmi2DoStep.*speed through the water U = {speed:g} m/s "
+                                           rf"\(u = {speed - 7.7175:g} m/s, v = 0 m/s\) is below U_min = 3\.85875 m/s"):
+            mariner_step_at(fmus[MARINER], speed)
+    mariner_step_at(fmus[MARINER], 0.51 * 7.7175)
+    mariner_step_at(fmus[MARINER], 0.3 * 7.7175, U_min=2.0)  # a user who lowers the bound goes on
+
+
+def test_a_lowest_speed_at_or_above_the_nominal_one_is_refused(fmus):
+    with FMU(fmus[MARINER]) as fmu:
+        with pytest.raises(FMUError, match=r"fmi2ExitInitializationMode.*U_min = 8 m/s.*below U0 = 7\.7175 m/s"):
+            fmu.initialize({"U_min": 8.0})
 
 
 def test_a_sway_yaw_inertia_that_cannot_be_inverted_is_refused_with_the_values(fmus):
@@ -214,6 +241,7 @@ def test_a_sway_yaw_inertia_that_cannot_be_inverted_is_refused_with_the_values(f
 
 SERVICE = {"u": 7.0, "n": 7.330382858376184}  # 7 m/s at 70 rpm, the service point of the published simulation
 RPM = 2.0 * math.pi / 60.0
+STILL_WATER = {"tauE_u": 0.0, "tauE_v": 0.0, "tauE_p": 0.0, "tauE_r": 0.0, "current_x": 0.0, "current_y": 0.0}
 
 
 def container_schedule(rng: np.random.Generator, stop_time: float, step_size: float):
@@ -273,17 +301,29 @@ def test_the_container_ship_heels_outward_in_a_steady_turn_less_than_the_classic
         assert 0.5 * estimate < abs(turn["phi"]) < estimate
 
 
+def steady_speed(params: dict, n: float) -> float:
+    """The reference's speed straight ahead at the shaft speed n (rad/s), the rudder amidships: the
+    root of X' = 0, where u_dot changes sign between a crawl (thrust wins) and 40 m/s (drag wins)."""
+    def surge_acceleration(u: float) -> float:
+        ship = np.array([0.0, 0.0, 0.0, 0.0, u, 0.0, 0.0, 0.0])
+        return float(container_reference.derivatives(params, ship, 0.0, n, STILL_WATER)[4])
+
+    return brentq(surge_acceleration, 0.1, 40.0, xtol=1e-12, rtol=1e-14)
+
+
 def test_the_container_ship_runs_at_a_speed_proportional_to_its_shaft_speed(fmus):
     """Straight ahead the forces depend on the speed only through the advance ratio J = u_P U / (n D)
-    (every other term is prime and speed-free), so the ship settles at the same J at any shaft speed."""
+    (every other term is prime and speed-free), so the ship settles at the same J at any shaft speed,
+    and at the speed where the reference's X' vanishes (about 7.33 m/s at 70 rpm)."""
+    params = parameter_defaults(CONTAINER)
     speeds = {}
     for rpm in (50.0, 100.0, 150.0):
         result = simulate(fmus[CONTAINER], stop_time=3000.0, step_size=5.0, outputs=["u"],
                           start_values={"n_c": rpm * RPM, "n": rpm * RPM, "u": 7.0 * rpm / 70.0, "max_step": 0.1})
         speeds[rpm] = float(result["u"][-1])
+        assert speeds[rpm] == pytest.approx(steady_speed(params, rpm * RPM), rel=1e-6), rpm
     assert speeds[100.0] / speeds[50.0] == pytest.approx(2.0, rel=1e-6)
     assert speeds[150.0] / speeds[50.0] == pytest.approx(3.0, rel=1e-6)
-    assert speeds[100.0] == pytest.approx(7.33 * 100.0 / 70.0, rel=1e-3)
 
 
 # Fossen's linear model of the ship (Handbook 2021; MSS Lcontainer.m), prime, for [v r p] and rows Y N K:
@@ -291,6 +331,7 @@ def test_the_container_ship_runs_at_a_speed_proportional_to_its_shaft_speed(fmus
 FOSSEN_M = np.array([[0.01497, 0.0003525, -0.0002205], [0.0003525, 0.000875, 0.0], [-0.0002205, 0.0, 0.0000210]])
 FOSSEN_N = np.array([[0.012035, 0.00522, 0.0], [0.0038436, 0.00243, -0.000213], [-0.000314, 0.0000692, 0.0000075]])
 FOSSEN_G_PHI = np.array([0.0000704, 0.0001468, 0.0004966])
+FOSSEN_B = np.array([-0.002578, 0.00126, 0.0000855])
 
 
 def test_the_container_ship_linearised_at_7_m_s_is_fossens_published_linear_model(fmus):
@@ -316,6 +357,43 @@ def test_the_container_ship_linearised_at_7_m_s_is_fossens_published_linear_mode
     assert np.allclose(table_inertia, FOSSEN_M, rtol=1e-3, atol=0.0)
 
 
+def rudder_derivative(path, rpm: float) -> np.ndarray:
+    """The FMU's b of Fossen's form at 7 m/s with the shaft at `rpm`: (L / U^2) M T^-1 d[v r p]_dot / d delta."""
+    U, L = 7.0, 175.0
+    start = {"u": U, "n": rpm * RPM, "n_c": rpm * RPM}
+    rates = one_step_jacobian(path, start, {"delta": 1e-4}, ["v", "r", "p"], hold={"delta": "delta_c"})[:, 0]
+    return (L / U**2) * FOSSEN_M @ np.diag([1.0, L, L]) @ rates
+
+
+def race_factor(params: dict, J: float) -> float:
+    """1 + 8 kappa K_T / (pi J^2): u_R^2 of the rudder in the race over its value in the wake alone."""
+    return 1.0 + 8.0 * params["kappa"] * (params["KT0"] + params["KTJ"] * J) / (math.pi * J**2)
+
+
+def test_the_container_ships_rudder_derivative_is_fossens_at_a_lighter_propeller_loading(fmus):
+    """The rudder works in the propeller's race: its derivative b = d[Y' N' K'] / d delta grows with
+    u_R^2 = epsilon^2 u_P^2 (1 + 8 kappa K_T / (pi J^2)), the loading. Read through the published
+    rudder formula, Fossen's Y_delta = -0.002578 is the rudder in a race factor of 1.25, which at
+    7 m/s is J = 0.89, 59 rpm; the FMU at that shaft speed has his b in every row within 2 %
+    (the geometry: (1 + aH), xR + aH xH and zR). At 70 rpm, where its b is 1.23 times his, it is
+    larger by the ratio of the race factors. His linear model does not state its shaft speed (the
+    ship runs steadily at 7 m/s at about 67 rpm, a heavier loading still)."""
+    params = parameter_defaults(CONTAINER)
+    L, U, D, wake = 175.0, 7.0, params["D_P"], 1.0 - params["wp"]
+    slope = 6.13 * params["Lambda"] / (params["Lambda"] + 2.25)  # Fujii and Tsuda (1961)
+    inflow = FOSSEN_B[0] / (-(1.0 + params["aH"]) * slope * params["AR"] / L**2)  # his u_R'^2
+    excess = inflow / (params["epsilon"] * wake) ** 2 - 1.0  # his 8 kappa K_T / (pi J^2)
+    a, b = 8.0 * params["kappa"] / math.pi * params["KT0"], 8.0 * params["kappa"] / math.pi * params["KTJ"]
+    J = (b + math.sqrt(b * b + 4.0 * excess * a)) / (2.0 * excess)  # excess J^2 = a + b J
+    rpm = wake * U / (J * D) * 60.0
+    assert rpm < 70.0
+    his_loading = rudder_derivative(fmus[CONTAINER], rpm)
+    assert np.all(np.abs(his_loading / FOSSEN_B - 1.0) < 0.02), his_loading / FOSSEN_B
+    at_70 = rudder_derivative(fmus[CONTAINER], 70.0)
+    expected = race_factor(params, wake * U / (70.0 / 60.0 * D)) / race_factor(params, J)
+    assert at_70 / his_loading == pytest.approx([expected] * 3, rel=1e-3)
+
+
 def test_the_container_ship_keeps_to_its_rudder_and_shaft_limits(fmus):
     result = simulate(fmus[CONTAINER], stop_time=300.0, step_size=1.0, outputs=["delta", "n"],
                       start_values={"delta_c": math.radians(25.0), "n_c": 200.0 * RPM})
@@ -327,20 +405,90 @@ def test_the_container_ship_keeps_to_its_rudder_and_shaft_limits(fmus):
 def test_an_astern_shaft_order_is_refused_by_name(fmus):
     with FMU(fmus[CONTAINER]) as fmu:
         fmu.initialize()
-        fmu.set({"n_c": -1.0})
         with pytest.raises(FMUError, match="input n_c = -1 is outside its range"):
+            fmu.set({"n_c": -1.0})
+
+
+@pytest.mark.parametrize("n", [0.0, 1e-310])
+def test_with_its_engine_stopped_the_container_ship_coasts_as_its_resistance_says(fmus, n):
+    """A shaft at rest (and one at a denormal speed, where J = u_P U / (n D) overflows) gives no
+    thrust and no race: straight ahead with the rudder amidships only X' = Xuu u'^2 acts, so
+    (m + mx) L u_dot = Xuu u^2 and u(t) = u0 / (1 + u0 t |Xuu| / ((m + mx) L)), until U_min."""
+    params = parameter_defaults(CONTAINER)
+    result = simulate(fmus[CONTAINER], stop_time=450.0, step_size=5.0, outputs=["u", "v", "r", "phi", "n"],
+                      start_values={"u": 7.0, "n": n, "n_c": 0.0})
+    coast = 7.0 / (1.0 + 7.0 * result["time"] * -params["Xuu"] / ((params["m"] + params["mx"]) * params["L"]))
+    assert np.allclose(result["u"], coast, rtol=1e-10, atol=0.0)
+    assert result["u"][-1] < 4.0  # it slowed down by almost half
+    for name in ("v", "r", "phi"):
+        assert np.all(result[name] == 0.0), name
+    assert np.all(result["n"] <= n)
+
+
+def test_the_container_ship_whose_engine_stops_in_a_turn_matches_the_reference(fmus):
+    """Orders that stop the engine, restart it from rest and stop it again, with the rudder over:
+    the FMU writes thrust and race multiplied out by n, the reference keeps the published form in
+    J = u_P U / (n D) for n > 0."""
+    schedule = [(0.0, {**STILL_WATER, "delta_c": math.radians(10.0), "n_c": 0.0}),
+                (150.0, {**STILL_WATER, "delta_c": math.radians(10.0), "n_c": 60.0 * RPM}),
+                (300.0, {**STILL_WATER, "delta_c": math.radians(-5.0), "n_c": 0.0})]
+    error = run_against_reference(fmus[CONTAINER], container_reference, parameter_defaults(CONTAINER),
+                                  {**SERVICE, "n": 0.0}, schedule, 420.0, 0.5)
+    assert np.all(error < TOLERANCE), dict(zip(container_reference.STATE_NAMES, error, strict=True))
+
+
+def test_the_container_ship_below_its_lowest_speed_fails_the_step_and_says_why(fmus):
+    """U_min is half the 7 m/s of the published runs by default; a user may lower it."""
+    def step_at(speed: float, **start: float) -> None:
+        with FMU(fmus[CONTAINER]) as fmu:
+            fmu.initialize({**SERVICE, "u": speed, **start})
             fmu.step(0.1, at=0.0)
 
+    with pytest.raises(FMUError, match=r"fmi2DoStep.*speed through the water U = 3\.4 m/s \(u = 3\.4 m/s, "
+                                       r"v = 0 m/s\) is below U_min = 3\.5 m/s"):
+        step_at(3.4)
+    step_at(3.6)
+    step_at(1.0, U_min=0.5)
 
-def test_the_container_ship_stopped_in_the_water_fails_the_step_and_says_why(fmus):
+
+def test_the_container_ship_going_astern_fails_the_step_and_says_why(fmus):
     with FMU(fmus[CONTAINER]) as fmu:
-        fmu.initialize({"u": 0.5})
-        fmu.set({"tauE_u": -5e8})  # a brake that stops it dead within the step
-        with pytest.raises(FMUError, match=r"fmi2DoStep.*u > 0 and n > 0, but u = "):
+        fmu.initialize({"u": 1e-3, "v": 5.0})  # U = 5 m/s, almost all sway
+        fmu.set({"tauE_u": -5e8})  # a brake that drives it astern within the first substep
+        with pytest.raises(FMUError, match=r"fmi2DoStep.*u > 0 and n >= 0, but u = -"):
             fmu.step(10.0, at=0.0)
 
 
 # ---- both ships ----
+
+
+@pytest.mark.parametrize("model", [MARINER, CONTAINER, "RudderForce"])
+def test_a_rudder_order_or_angle_beyond_a_right_angle_is_refused_by_name(fmus, model):
+    """+-pi/2 is what a rudder order can mean at all; within it the steering gear saturates at
+    +-delta_max (the model's rudder limit, a parameter), beyond it the FMU refuses the value."""
+    with FMU(fmus[model]) as fmu:
+        with pytest.raises(FMUError, match=r"fmi2ExitInitializationMode.*output delta = 5 is outside its range "
+                                           r"\[-1\.5708, 1\.5708\]"):
+            fmu.initialize({"delta": 5.0})
+    with FMU(fmus[model]) as fmu:
+        fmu.initialize()
+        fmu.set({"delta_c": 10.0})
+        with pytest.raises(FMUError, match=r"fmi2DoStep.*input delta_c = 10 is outside its range"):
+            fmu.step(0.1, at=0.0)
+
+
+@pytest.mark.parametrize(("model", "start"), [(MARINER, {"U0": 1e-170, "U_min": 1e-300}),
+                                              (CONTAINER, {"u": 1e-170, "U_min": 1e-300})])
+def test_a_speed_whose_square_underflows_fails_the_step_with_u_v_and_u(fmus, model, start):
+    """U = 1e-170 m/s is positive, and above a U_min set lower still, but U^2 is 0 in double
+    precision: the prime system's scale 1/2 rho L^2 U^2 would divide the loads as 0/0. The step fails
+    and names the velocities it came from."""
+    with FMU(fmus[model]) as fmu:
+        fmu.initialize(start)
+        with pytest.raises(FMUError, match=r"fmi2DoStep.*U = 1e-170 m/s \(u = -?[0-9.e+-]+ m/s, v = [0-9.e+-]+ m/s\)"
+                                           r".*positive and finite"):
+            fmu.step(0.1, at=0.0)
+
 
 DRIFT_MANOEUVRES = {MARINER: math.radians(35.0), CONTAINER: math.radians(10.0)}
 
