@@ -1,8 +1,11 @@
-/* The FMI 2.0 API of every vesselfmu FMU: a thin shim on the version-independent core (fmu_instance.h).
+/* The FMI 2.0 API of every vesselfmu FMU, Co-Simulation and Model Exchange in one binary: a thin shim on
+ * the version-independent core (fmu_instance.h).
  *
- * Each function checks that its instance exists and is in a state that allows it (FMI 2.0 section 4.2.4),
- * converts the FMI 2.0 types, statuses and callbacks into the core's and names itself in every message;
- * what an instance is and does is the core's. */
+ * Each function checks that its instance exists, is of the interface the function belongs to and is in a
+ * state that allows it (FMI 2.0 sections 3.2.3 and 4.2.4), converts the FMI 2.0 types, statuses and
+ * callbacks into the core's and names itself in every message; what an instance is and does is the
+ * core's. A model that moves by its exact flow (the generators) has no Model Exchange: fmi2Instantiate
+ * refuses fmi2ModelExchange for it. */
 #include <string.h>
 
 #include "fmi2Functions.h"
@@ -18,7 +21,7 @@ typedef struct {
     fmi2CallbackFunctions callbacks;
 } instance;
 
-/* The states of the FMI 2.0 Co-Simulation state machine, by the core's phase bits. */
+/* The states of the FMI 2.0 state machines, by the core's phase bits. */
 static const char *const phase_names[FMU_N_PHASES] = {
     "instantiated", "initializationMode", "stepComplete", "terminated", "error", "eventMode", "continuousTimeMode"};
 
@@ -50,20 +53,29 @@ static void log_line(fmu_instance *core, fmu_status status, const char *category
 
 static const fmu_host host = {allocate, release, log_line, phase_names, "fmi2True or fmi2False"};
 
+/* A function of both interfaces. */
 #define ENTER(c, function, allowed)                                                        \
     instance *inst = (instance *)(c);                                                      \
     if (!inst) return fmi2Error;                                                           \
     if (fmu_check_phase(&inst->core, function, allowed) != FMU_OK) return fmi2Error
 
+/* A function of one interface: Co-Simulation or Model Exchange. */
+#define ENTER_FOR(interface, c, function, allowed)                                          \
+    instance *inst = (instance *)(c);                                                      \
+    if (!inst) return fmi2Error;                                                           \
+    if (fmu_check_call(&inst->core, function, allowed, interface) != FMU_OK) return fmi2Error
+
 #define AFTER_INSTANTIATION (FMU_ANY_PHASE & ~FMU_INSTANTIATED)
-#define BEFORE_TERMINATION (FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP)
+#define BEFORE_TERMINATION (FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP | FMU_EVENT | FMU_CONTINUOUS_TIME)
+#define RUNNING (FMU_STEP | FMU_EVENT | FMU_CONTINUOUS_TIME) /* after initialization, before termination */
 
 /* ---- common functions ---- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories, const fmi2String categories[])
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
 {
     ENTER(c, "fmi2SetDebugLogging", FMU_ANY_PHASE);
     return status_of(fmu_set_debug_logging(&inst->core, "fmi2SetDebugLogging", loggingOn, nCategories, categories));
@@ -96,7 +108,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 
     if (!functions || !functions->allocateMemory || !functions->freeMemory) return NULL;
     if (!instanceName || !*instanceName) problem = "instanceName is missing";
-    else if (fmuType != fmi2CoSimulation) problem = "fmuType is not fmi2CoSimulation: this FMU is for co-simulation only";
+    else if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange)
+        problem = "fmuType is neither fmi2CoSimulation nor fmi2ModelExchange";
+    else if (fmuType == fmi2ModelExchange && !fmu_has_model_exchange())
+        problem = "fmuType is fmi2ModelExchange, but this model moves by its exact flow: it is for co-simulation only";
     else if (!fmuGUID || strcmp(fmuGUID, model->instantiation_token) != 0) {
         problem = "fmuGUID does not match this FMU's guid";
         token_problem = 1;
@@ -110,7 +125,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!inst) return NULL;
     memset(inst, 0, sizeof *inst);
     inst->callbacks = *functions;
-    if (fmu_instance_init(&inst->core, &host, instanceName, FMU_CO_SIMULATION, loggingOn) != 0) {
+    if (fmu_instance_init(&inst->core, &host, instanceName,
+                          fmuType == fmi2ModelExchange ? FMU_MODEL_EXCHANGE : FMU_CO_SIMULATION, loggingOn) != 0) {
         fmu_instance_release(&inst->core);
         functions->freeMemory(inst);
         return NULL;
@@ -145,15 +161,17 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
     return fmi2OK;
 }
 
+/* Co-Simulation goes on to stepComplete, Model Exchange to Event Mode (FMI 2.0 section 3.2.3). */
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     ENTER(c, "fmi2ExitInitializationMode", FMU_INITIALIZATION);
-    return status_of(fmu_exit_initialization(&inst->core, "fmi2ExitInitializationMode", FMU_STEP));
+    return status_of(fmu_exit_initialization(&inst->core, "fmi2ExitInitializationMode",
+                                             inst->core.interface == FMU_MODEL_EXCHANGE ? FMU_EVENT : FMU_STEP));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    ENTER(c, "fmi2Terminate", FMU_STEP);
+    ENTER(c, "fmi2Terminate", RUNNING);
     fmu_set_phase(&inst->core, FMU_TERMINATED);
     return fmi2OK;
 }
@@ -272,7 +290,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    ENTER(c, "fmi2SetRealInputDerivatives", FMU_ANY_PHASE);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2SetRealInputDerivatives", FMU_ANY_PHASE);
     (void)vr; (void)nvr; (void)order; (void)value;
     return status_of(fmu_error(&inst->core, "fmi2SetRealInputDerivatives",
                                "not supported (canInterpolateInputs=\"false\")"));
@@ -281,7 +299,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    ENTER(c, "fmi2GetRealOutputDerivatives", FMU_ANY_PHASE);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetRealOutputDerivatives", FMU_ANY_PHASE);
     (void)vr; (void)nvr; (void)order; (void)value;
     return status_of(fmu_error(&inst->core, "fmi2GetRealOutputDerivatives",
                                "not supported (maxOutputDerivativeOrder=\"0\")"));
@@ -289,7 +307,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    ENTER(c, "fmi2CancelStep", FMU_ANY_PHASE);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2CancelStep", FMU_ANY_PHASE);
     return status_of(fmu_error(&inst->core, "fmi2CancelStep",
                                "no step is pending: fmi2DoStep always completes synchronously"));
 }
@@ -299,9 +317,98 @@ fmi2Status fmi2CancelStep(fmi2Component c)
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    ENTER(c, "fmi2DoStep", FMU_STEP);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2DoStep", FMU_STEP);
     (void)noSetFMUStatePriorToCurrentPoint;
     return status_of(fmu_do_step(&inst->core, "fmi2DoStep", currentCommunicationPoint, communicationStepSize));
+}
+
+/* ---- Model Exchange ---- */
+
+/* The phases in which the state, its derivatives and the like may be read (FMI 2.0 section 3.2.3). */
+#define READABLE (FMU_INITIALIZATION | FMU_EVENT | FMU_CONTINUOUS_TIME | FMU_TERMINATED | FMU_ERROR_STATE)
+
+fmi2Status fmi2EnterEventMode(fmi2Component c)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2EnterEventMode", FMU_EVENT | FMU_CONTINUOUS_TIME);
+    fmu_set_phase(&inst->core, FMU_EVENT);
+    return fmi2OK;
+}
+
+/* The model's projection (a waypoint passed, a quaternion normalised) is its only discrete change: it has
+ * no time events and no event indicators, and never asks to terminate. */
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *eventInfo)
+{
+    int changed = 0, more = 0;
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2NewDiscreteStates", FMU_EVENT);
+    if (!eventInfo) return status_of(fmu_error(&inst->core, "fmi2NewDiscreteStates", "argument eventInfo is NULL"));
+    if (fmu_update_discrete_states(&inst->core, "fmi2NewDiscreteStates", &changed, &more) != FMU_OK) return fmi2Error;
+    eventInfo->newDiscreteStatesNeeded = more ? fmi2True : fmi2False;
+    eventInfo->terminateSimulation = fmi2False;
+    eventInfo->nominalsOfContinuousStatesChanged = fmi2False;
+    eventInfo->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
+    eventInfo->nextEventTimeDefined = fmi2False;
+    eventInfo->nextEventTime = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2EnterContinuousTimeMode", FMU_EVENT);
+    fmu_set_phase(&inst->core, FMU_CONTINUOUS_TIME);
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation)
+{
+    int event = 0;
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2CompletedIntegratorStep", FMU_CONTINUOUS_TIME);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!enterEventMode || !terminateSimulation)
+        return status_of(fmu_error(&inst->core, "fmi2CompletedIntegratorStep",
+                                   "argument enterEventMode or terminateSimulation is NULL"));
+    if (fmu_completed_integrator_step(&inst->core, "fmi2CompletedIntegratorStep", &event) != FMU_OK) return fmi2Error;
+    *enterEventMode = event ? fmi2True : fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+/* In Continuous-Time Mode, and in Event Mode as the Reference FMUs allow it (FMI 2.0's table reserves that
+ * to a pure discrete-time FMU, but masters set the time of the event there). */
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2SetTime", FMU_EVENT | FMU_CONTINUOUS_TIME);
+    return status_of(fmu_set_time(&inst->core, "fmi2SetTime", time));
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2SetContinuousStates", FMU_CONTINUOUS_TIME);
+    return status_of(fmu_set_continuous_states(&inst->core, "fmi2SetContinuousStates", x, nx));
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2GetDerivatives", READABLE);
+    return status_of(fmu_get_derivatives(&inst->core, "fmi2GetDerivatives", derivatives, nx));
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2GetEventIndicators", READABLE);
+    return status_of(fmu_get_event_indicators(&inst->core, "fmi2GetEventIndicators", eventIndicators, ni));
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2GetContinuousStates", READABLE);
+    return status_of(fmu_get_continuous_states(&inst->core, "fmi2GetContinuousStates", x, nx));
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx)
+{
+    ENTER_FOR(FMU_MODEL_EXCHANGE, c, "fmi2GetNominalsOfContinuousStates", FMU_INSTANTIATED | READABLE);
+    return status_of(fmu_get_nominals(&inst->core, "fmi2GetNominalsOfContinuousStates", x_nominal, nx));
 }
 
 /* ---- status ---- */
@@ -320,7 +427,7 @@ static fmi2Status not_available(instance *inst, const char *function)
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    ENTER(c, "fmi2GetStatus", STATUS_PHASES);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetStatus", STATUS_PHASES);
     (void)s;
     (void)value;
     return not_available(inst, "fmi2GetStatus");
@@ -328,7 +435,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    ENTER(c, "fmi2GetRealStatus", STATUS_PHASES);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetRealStatus", STATUS_PHASES);
     if (!value) return status_of(fmu_error(&inst->core, "fmi2GetRealStatus", "argument value is NULL"));
     if (s != fmi2LastSuccessfulTime) return not_available(inst, "fmi2GetRealStatus");
     *value = fmu_last_successful_time(&inst->core);
@@ -337,7 +444,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    ENTER(c, "fmi2GetIntegerStatus", STATUS_PHASES);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetIntegerStatus", STATUS_PHASES);
     (void)s;
     (void)value;
     return not_available(inst, "fmi2GetIntegerStatus");
@@ -345,7 +452,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    ENTER(c, "fmi2GetBooleanStatus", STATUS_PHASES);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetBooleanStatus", STATUS_PHASES);
     if (!value) return status_of(fmu_error(&inst->core, "fmi2GetBooleanStatus", "argument value is NULL"));
     if (s != fmi2Terminated) return not_available(inst, "fmi2GetBooleanStatus");
     /* True once the FMU has reached the stopTime given to fmi2SetupExperiment. */
@@ -355,7 +462,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    ENTER(c, "fmi2GetStringStatus", STATUS_PHASES);
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetStringStatus", STATUS_PHASES);
     (void)s;
     (void)value;
     return not_available(inst, "fmi2GetStringStatus");

@@ -39,10 +39,12 @@ typedef struct {
     int phase;
     int initialized; /* 1 from the end of initialization to a reset, in the error state too: every
                       * output is then computed from the state, which every step keeps finite */
+    double tolerance; /* the relative tolerance the master gave (0: none), of its solver in Model Exchange */
 } clock_header;
 
 /* Scratch, in units of the state size: the integrator's vectors (9 for Dormand-Prince, 5 for RK4),
- * then a copy of the state taken before each step, then room for one output section. */
+ * then a copy of the state taken before each step, then room for one output section (scratch_outputs)
+ * and for the derivatives of the state (scratch_derivatives). */
 #define WORK_SAVED DOPRI5_WORK_VECTORS
 #define WORK_OUTPUTS (WORK_SAVED + 1u)
 
@@ -72,6 +74,13 @@ static const fmu_solver_settings *solver(const fmu_instance *inst)
 
 int fmu_phase(const fmu_instance *inst) { return clock_of(inst)->phase; }
 void fmu_set_phase(fmu_instance *inst, int phase) { clock_of(inst)->phase = phase; }
+
+/* The phases an instance of `interface` can be in. */
+static int phases_of(fmu_interface interface)
+{
+    const int common = FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_TERMINATED | FMU_ERROR_STATE;
+    return common | (interface == FMU_MODEL_EXCHANGE ? FMU_EVENT | FMU_CONTINUOUS_TIME : FMU_STEP);
+}
 
 static const char *phase_name(const fmu_instance *inst, int p)
 {
@@ -168,6 +177,17 @@ fmu_status fmu_set_debug_logging(fmu_instance *inst, const char *function, int l
 
 /* ---- argument and state checks ---- */
 
+int fmu_has_model_exchange(void) { return fmu_model_definition.hooks->derivatives != NULL; }
+
+fmu_status fmu_check_call(fmu_instance *inst, const char *function, int allowed, fmu_interface interface)
+{
+    static const char *const names[] = {"Co-Simulation", "Model Exchange"};
+    if (inst->interface != interface)
+        return fmu_error(inst, function, "illegal call: instance %s was instantiated for %s, and %s is a function "
+                         "of %s", inst->name, names[inst->interface], function, names[interface]);
+    return fmu_check_phase(inst, function, allowed);
+}
+
 fmu_status fmu_check_phase(fmu_instance *inst, const char *function, int allowed)
 {
     if (!(clock_of(inst)->phase & allowed))
@@ -247,15 +267,19 @@ static void *location(const fmu_instance *inst, const fmu_variable *var)
     return (unsigned char *)section(inst, var->section) + var->offset;
 }
 
-/* Which variables may be set in which state (FMI 2.0 section 4.2.4). */
+/* Which variables may be set in which state (FMI 2.0 sections 3.2.3 and 4.2.4, FMI 3.0 alike). */
 static int settable(const fmu_variable *var, int p)
 {
     /* Inputs before initialization are a deliberate leniency: FMI 2.0.1 forbids them in the
      * instantiated state, but fmpy and other masters set input start values there. */
     if (p & (FMU_INSTANTIATED | FMU_INITIALIZATION))
         return var->initial == FMU_INITIAL_EXACT || var->causality == FMU_INPUT;
-    if (p & FMU_STEP)
+    if (p & (FMU_STEP | FMU_EVENT))
         return var->causality == FMU_INPUT || (var->causality == FMU_PARAMETER && var->variability == FMU_TUNABLE);
+    /* Continuous-Time Mode: what varies continuously, the continuous inputs and the continuous states */
+    if (p & FMU_CONTINUOUS_TIME)
+        return var->variability == FMU_CONTINUOUS &&
+               (var->causality == FMU_INPUT || var->section == FMU_SECTION_STATES);
     return 0;
 }
 
@@ -271,7 +295,9 @@ static void apply_start_values(fmu_instance *inst)
     size_t i;
     for (i = 0; i < inst->model->n_variables; i++) {
         const fmu_variable *var = &inst->model->variables[i];
-        void *p = location(inst, var);
+        void *p;
+        if (var->section == FMU_SECTION_DERIVATIVES) continue; /* not in the block */
+        p = location(inst, var);
         if (var->type == FMU_REAL) *(double *)p = var->start;
         else *(int *)p = (int)var->start;
     }
@@ -388,26 +414,66 @@ static void forget_cache(fmu_instance *inst)
     memset(inst->work, 0, WORK_SAVED * inst->model->n_states * sizeof(double));
 }
 
+/* Before initialization ends: NULL when the start values set so far are valid, the internal states then
+ * seeded from them and the derived data computed, so that what is read then (outputs, states, derivatives)
+ * follows from them; else why they are not, written into `why`. */
+static const char *invalid_start_values(fmu_instance *inst, char *why, size_t size)
+{
+    fmu_diagnostics diagnostics;
+    const fmu_variable *var = first_not_allowed(inst, inst->block, is_start_value);
+    if (var) {
+        snprintf(why, size, "%s %s = %.15g is not allowed", causality_name(var->causality), var->name,
+                 value_in(inst, inst->block, var));
+        return why;
+    }
+    if (!model_accepts_parameters(inst, inst->block, &diagnostics)) {
+        snprintf(why, size, "%s", model_reason(&diagnostics));
+        return why;
+    }
+    if (inst->model->hooks->seed)
+        inst->model->hooks->seed(section(inst, FMU_SECTION_PARAMETERS), derived(inst),
+                                 section(inst, FMU_SECTION_OUTPUTS), states(inst));
+    return NULL;
+}
+
+/* How a computation at a state or inputs the master chose fails when the model cannot do it: in Model
+ * Exchange a discard (the master's solver may try again with a smaller step), in Co-Simulation an error. */
+static fmu_status recoverable(const fmu_instance *inst)
+{
+    return inst->interface == FMU_MODEL_EXCHANGE ? FMU_DISCARD : FMU_ERROR;
+}
+
+/* Logs "function: message" as an error (which stops the instance) or as a discard. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static fmu_status fail_as(fmu_instance *inst, fmu_status severity, const char *function, const char *format, ...)
+{
+    char message[900];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    if (severity == FMU_ERROR) return fmu_error(inst, function, "%s", message);
+    return fmu_warning(inst, severity, function, "%s", message);
+}
+
 /* Outputs are computed into scratch and committed only when finite, so that an output never
- * holds NaN: on failure the previous values stay. Returns 0 on success. */
-static int refresh_outputs(fmu_instance *inst, const char *function)
+ * holds NaN: on failure the previous values stay, and the call fails as `severity` says. */
+static fmu_status refresh_outputs(fmu_instance *inst, const char *function, fmu_status severity)
 {
     const fmu_model *m = inst->model;
     const int initializing = clock_of(inst)->phase & (FMU_INSTANTIATED | FMU_INITIALIZATION);
-    double *scratch = inst->work + WORK_OUTPUTS * m->n_states; /* clear of the integrators and the saved state */
+    double *scratch = inst->scratch_outputs;
     size_t i;
-    if (!m->hooks->outputs || m->section_size[FMU_SECTION_OUTPUTS] == 0) return 0;
+    if (!m->hooks->outputs || m->section_size[FMU_SECTION_OUTPUTS] == 0) return FMU_OK;
+    /* Before initialization ends the start values may still be half set: the outputs are computed only
+     * once they are valid. Outputs with initial="exact" are given, not computed: the internal states
+     * follow them. */
     if (initializing) {
-        /* Before initialization ends the start values may still be half set: the outputs are computed
-         * only once they are valid, and without a word, since the end of initialization reports what is
-         * not. Outputs with initial="exact" are given, not computed: the internal states follow them. */
-        fmu_diagnostics unreported;
-        if (first_not_allowed(inst, inst->block, is_start_value) ||
-            !model_accepts_parameters(inst, inst->block, &unreported))
-            return 0;
-        if (m->hooks->seed)
-            m->hooks->seed(section(inst, FMU_SECTION_PARAMETERS), derived(inst), section(inst, FMU_SECTION_OUTPUTS),
-                           states(inst));
+        /* without a word: the end of initialization reports what is not valid */
+        char unreported[900];
+        if (invalid_start_values(inst, unreported, sizeof unreported)) return FMU_OK;
     }
     m->hooks->outputs(section(inst, FMU_SECTION_PARAMETERS), derived(inst), section(inst, FMU_SECTION_INPUTS),
                       states(inst), (void *)scratch);
@@ -415,13 +481,13 @@ static int refresh_outputs(fmu_instance *inst, const char *function)
         const fmu_variable *var = inst->real_outputs[i];
         double *value = (double *)(void *)((unsigned char *)scratch + var->offset);
         if (initializing && var->initial == FMU_INITIAL_EXACT) *value = *(const double *)location(inst, var);
-        if (!isfinite(*value)) {
-            fmu_error(inst, function, "output %s became %g; outputs keep their last finite values", var->name, *value);
-            return 1;
-        }
+        if (!isfinite(*value))
+            return fail_as(inst, severity, function, "output %s became %g; outputs keep their last finite values",
+                           var->name, *value);
     }
     memcpy(section(inst, FMU_SECTION_OUTPUTS), scratch, m->section_size[FMU_SECTION_OUTPUTS]);
-    return 0;
+    inst->outputs_stale = 0;
+    return FMU_OK;
 }
 
 /* ---- a block from outside holds only what the layer itself keeps ---- */
@@ -437,9 +503,9 @@ static int same_time(double a, double b) { return fabs(a - b) <= 1e3 * DBL_EPSIL
 static int clock_unreachable(fmu_instance *inst, const char *function, const clock_header *clock, double max_step)
 {
     const int p = clock->phase;
-    if (p != FMU_INSTANTIATED && p != FMU_INITIALIZATION && p != FMU_STEP && p != FMU_TERMINATED &&
-        p != FMU_ERROR_STATE) {
-        fmu_error(inst, function, "the serialized state holds an unknown instance state %d", p);
+    if (p == 0 || (p & (p - 1)) != 0 || !(p & phases_of(inst->interface))) {
+        fmu_error(inst, function, "the serialized state holds the instance state %d, which a %s instance never is in",
+                  p, inst->interface == FMU_MODEL_EXCHANGE ? "Model Exchange" : "Co-Simulation");
         return 1;
     }
     if (!isfinite(clock->time) || !(clock->last_successful_time == clock->time)) {
@@ -451,8 +517,10 @@ static int clock_unreachable(fmu_instance *inst, const char *function, const clo
         fmu_error(inst, function, "the serialized state holds stopTimeDefined = %d", clock->stop_time_defined);
         return 1;
     }
+    /* A Co-Simulation step never passes the stop time; Model Exchange's time is the master's (fmu_set_time). */
     if (clock->stop_time_defined ? isnan(clock->stop_time) ||
-                                       (clock->time > clock->stop_time && !same_time(clock->time, clock->stop_time))
+                                       (inst->interface == FMU_CO_SIMULATION && clock->time > clock->stop_time &&
+                                        !same_time(clock->time, clock->stop_time))
                                  : clock->stop_time != 0.0) {
         fmu_error(inst, function, "the serialized state holds the stop time %.17g at the time %.17g",
                   clock->stop_time, clock->time);
@@ -465,6 +533,10 @@ static int clock_unreachable(fmu_instance *inst, const char *function, const clo
                   "reached a stop time", clock->terminated, clock->time);
         return 1;
     }
+    if (!(clock->tolerance == 0.0 || (clock->tolerance > 0.0 && isfinite(clock->tolerance)))) {
+        fmu_error(inst, function, "the serialized state holds the tolerance %g", clock->tolerance);
+        return 1;
+    }
     if (!(clock->next_step == 0.0 || (clock->next_step > 0.0 && clock->next_step <= max_step))) {
         fmu_error(inst, function, "the serialized state holds a proposed next step of %g s (max_step = %g)",
                   clock->next_step, max_step);
@@ -472,7 +544,7 @@ static int clock_unreachable(fmu_instance *inst, const char *function, const clo
     }
     /* 1 after initialization, 0 before it, either in the error state, which both can lead to */
     if ((clock->initialized != 0 && clock->initialized != 1) ||
-        ((p & (FMU_STEP | FMU_TERMINATED)) && !clock->initialized) ||
+        ((p & (FMU_STEP | FMU_EVENT | FMU_CONTINUOUS_TIME | FMU_TERMINATED)) && !clock->initialized) ||
         ((p & (FMU_INSTANTIATED | FMU_INITIALIZATION)) && clock->initialized)) {
         fmu_error(inst, function, "the serialized state holds initialized = %d in the instance state %s",
                   clock->initialized, phase_name(inst, p));
@@ -541,7 +613,8 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
     inst->log_categories = LOG_ERROR | LOG_WARNING | (log_calls ? LOG_CALLS : 0u);
     layout(inst);
     name_length = strlen(name) + 1;
-    work_doubles = WORK_OUTPUTS * model->n_states + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1;
+    work_doubles = WORK_OUTPUTS * model->n_states + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1 +
+                   model->n_states;
     inst->name = (char *)host->allocate(inst, name_length, 1);
     inst->block = (unsigned char *)host->allocate(inst, inst->block_size, 1);
     inst->instantiated_block = (unsigned char *)host->allocate(inst, inst->block_size, 1);
@@ -549,6 +622,8 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
     inst->real_outputs = (const fmu_variable **)host->allocate(inst, model->n_variables + 1, sizeof(void *));
     if (!inst->name || !inst->block || !inst->instantiated_block || !inst->work || !inst->real_outputs) return -1;
     memcpy(inst->name, name, name_length);
+    inst->scratch_outputs = inst->work + WORK_OUTPUTS * model->n_states; /* clear of the integrators, saved state */
+    inst->scratch_derivatives = inst->scratch_outputs + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1;
     for (i = 0; i < model->n_variables; i++) {
         const fmu_variable *var = &model->variables[i];
         if (var->type == FMU_REAL && var->section == FMU_SECTION_OUTPUTS)
@@ -577,8 +652,10 @@ fmu_status fmu_setup_experiment(fmu_instance *inst, const char *function, int to
                                 double start_time, int stop_time_defined, double stop_time)
 {
     clock_header *clock;
-    (void)tolerance_defined; /* the accuracy is set by the parameters solver, max_step, rtol and atol */
-    (void)tolerance;
+    /* In Co-Simulation the accuracy is set by the parameters solver, max_step, rtol and atol; in Model
+     * Exchange the tolerance is the master's solver's, which bounds the drift a step event corrects. */
+    if (tolerance_defined && !(tolerance > 0.0 && isfinite(tolerance)))
+        return fmu_error(inst, function, "tolerance = %g must be > 0 and finite", tolerance);
     if (!isfinite(start_time)) return fmu_error(inst, function, "startTime = %g is not finite", start_time);
     if (stop_time_defined && !(stop_time >= start_time))
         return fmu_error(inst, function, "stopTime = %g is before startTime = %g", stop_time, start_time);
@@ -587,6 +664,7 @@ fmu_status fmu_setup_experiment(fmu_instance *inst, const char *function, int to
     clock->last_successful_time = start_time;
     clock->stop_time_defined = stop_time_defined ? 1 : 0;
     clock->stop_time = stop_time_defined ? stop_time : 0.0;
+    clock->tolerance = tolerance_defined ? tolerance : 0.0;
     return FMU_OK;
 }
 
@@ -610,7 +688,7 @@ fmu_status fmu_exit_initialization(fmu_instance *inst, const char *function, int
                          state_name(inst, i), (unsigned long)i, states(inst)[i]);
     forget_cache(inst);
     clock_of(inst)->phase = next; /* from here on every output is computed from the state */
-    if (refresh_outputs(inst, function)) return FMU_ERROR;
+    if (refresh_outputs(inst, function, FMU_ERROR) != FMU_OK) return FMU_ERROR;
     clock_of(inst)->initialized = 1;
     return FMU_OK;
 }
@@ -619,22 +697,49 @@ void fmu_reset(fmu_instance *inst)
 {
     memcpy(inst->block, inst->instantiated_block, inst->block_size);
     forget_cache(inst);
+    inst->outputs_stale = 1;
 }
 
 /* ---- getting and setting values ---- */
+
+static fmu_status evaluate_derivatives(fmu_instance *inst, const char *function, double *dx);
+
+/* What a read shows is up to date: before initialization ends, the outputs of the start values set so
+ * far; in Model Exchange, the outputs of the states and inputs the master set since they were computed
+ * (in Co-Simulation the step computes them, at its end). */
+static fmu_status bring_up_to_date(fmu_instance *inst, const char *function)
+{
+    const int p = clock_of(inst)->phase;
+    if (p == FMU_INITIALIZATION) return refresh_outputs(inst, function, recoverable(inst));
+    if (inst->interface == FMU_MODEL_EXCHANGE && inst->outputs_stale &&
+        (p & (FMU_EVENT | FMU_CONTINUOUS_TIME | FMU_TERMINATED)))
+        return refresh_outputs(inst, function, FMU_DISCARD);
+    return FMU_OK;
+}
 
 fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
                           void *values, fmu_storage storage)
 {
     size_t i;
+    int derivatives_known = 0;
+    fmu_status status;
     REQUIRE_ARRAY(vr, nvr, function);
     REQUIRE_ARRAY(values, nvr, function);
-    if (clock_of(inst)->phase == FMU_INITIALIZATION && refresh_outputs(inst, function)) return FMU_ERROR;
+    if ((status = bring_up_to_date(inst, function)) != FMU_OK) return status;
     for (i = 0; i < nvr; i++) {
         const fmu_variable *var = lookup(inst, function, vr[i], type);
         const void *p;
         if (!var) return FMU_ERROR;
-        p = location(inst, var);
+        if (var->section == FMU_SECTION_DERIVATIVES) {
+            /* computed once for all the derivatives a call reads */
+            if (!derivatives_known &&
+                (status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK)
+                return status;
+            derivatives_known = 1;
+            p = (const unsigned char *)inst->scratch_derivatives + var->offset;
+        } else {
+            p = location(inst, var);
+        }
         if (storage == FMU_DOUBLES) ((double *)values)[i] = *(const double *)p;
         else if (storage == FMU_INTS) ((int *)values)[i] = *(const int *)p;
         else ((unsigned char *)values)[i] = (unsigned char)(*(const int *)p != 0);
@@ -667,10 +772,13 @@ fmu_status fmu_set_values(fmu_instance *inst, const char *function, fmu_type typ
             if (b != 0 && b != 1)
                 return fmu_error(inst, function, "%s = %d is not %s", var->name, b, inst->host->boolean_values);
         }
-        /* An input is used as it is by the next step: it is judged where it enters. */
+        /* An input is used as it is by the next step: it is judged where it enters. So is a state that
+         * Model Exchange sets in Continuous-Time Mode, as fmu_set_continuous_states judges it. */
         if (var->causality == FMU_INPUT) {
             const double value = type == FMU_REAL ? ((const double *)values)[i] : (double)given_int(values, storage, i);
             if (!value_allowed(var, value)) return refuse_value(inst, function, var, value);
+        } else if (p == FMU_CONTINUOUS_TIME && !isfinite(((const double *)values)[i])) {
+            return fmu_error(inst, function, "the state %s = %g is not finite", var->name, ((const double *)values)[i]);
         }
     }
     for (i = 0; i < nvr; i++) {
@@ -678,6 +786,7 @@ fmu_status fmu_set_values(fmu_instance *inst, const char *function, fmu_type typ
         if (type == FMU_REAL) *(double *)location(inst, var) = ((const double *)values)[i];
         else *(int *)location(inst, var) = given_int(values, storage, i);
     }
+    if (nvr > 0) inst->outputs_stale = 1;
     return FMU_OK;
 }
 
@@ -730,7 +839,8 @@ fmu_status fmu_get_state(fmu_instance *inst, const char *function, void **state)
     if (*state) {
         if (!(s = as_snapshot(inst, function, *state))) return FMU_ERROR;
     } else if (!(s = new_snapshot(inst))) {
-        return fmu_error(inst, function, "out of memory for an FMU state of %lu bytes", (unsigned long)inst->block_size);
+        return fmu_error(inst, function, "out of memory for an FMU state of %lu bytes",
+                         (unsigned long)inst->block_size);
     }
     memcpy(s->block, inst->block, inst->block_size);
     *state = s;
@@ -743,6 +853,7 @@ fmu_status fmu_set_state(fmu_instance *inst, const char *function, void *state)
     if (!(s = as_snapshot(inst, function, state))) return FMU_ERROR;
     memcpy(inst->block, s->block, inst->block_size);
     forget_cache(inst);
+    inst->outputs_stale = 1;
     return FMU_OK;
 }
 
@@ -993,7 +1104,7 @@ fmu_status fmu_do_step(fmu_instance *inst, const char *function, double t, doubl
         memcpy(x, x_saved, n_live * sizeof(double));
         return FMU_ERROR;
     }
-    if (refresh_outputs(inst, function)) {
+    if (refresh_outputs(inst, function, FMU_ERROR) != FMU_OK) {
         memcpy(x, x_saved, n_live * sizeof(double));
         return FMU_ERROR;
     }
@@ -1001,6 +1112,180 @@ fmu_status fmu_do_step(fmu_instance *inst, const char *function, double t, doubl
     clock->last_successful_time = end_time;
     if (clock->stop_time_defined && (end_time >= clock->stop_time || same_time(end_time, clock->stop_time)))
         clock->terminated = 1;
+    return FMU_OK;
+}
+
+/* ---- Model Exchange: the master's solver integrates the state ---- */
+
+size_t fmu_n_continuous_states(const fmu_instance *inst)
+{
+    return inst->model->hooks->derivatives ? inst->model->n_states : 0;
+}
+
+static fmu_status check_length(fmu_instance *inst, const char *function, size_t given, size_t expected,
+                               const char *what)
+{
+    if (given != expected)
+        return fmu_error(inst, function, "the array has %lu elements, but %s has %lu %s", (unsigned long)given,
+                         inst->model->model_identifier, (unsigned long)expected, what);
+    return FMU_OK;
+}
+
+/* The derivatives at the current state and inputs, into dx (n_states doubles), with no side effect on
+ * the instance: what the master's solver integrates. Before initialization ends they follow from the
+ * start values set so far, once those are valid. */
+static fmu_status evaluate_derivatives(fmu_instance *inst, const char *function, double *dx)
+{
+    const fmu_model *m = inst->model;
+    fmu_diagnostics diagnostics;
+    size_t i;
+    int status;
+    if (!m->hooks->derivatives)
+        return fmu_error(inst, function, "%s moves by its exact flow: its state has no derivatives",
+                         m->model_identifier);
+    if (!clock_of(inst)->initialized) {
+        char why[900];
+        if (invalid_start_values(inst, why, sizeof why))
+            return fail_as(inst, recoverable(inst), function, "the derivatives need valid start values: %s", why);
+    }
+    clear(&diagnostics);
+    status = m->hooks->derivatives(section(inst, FMU_SECTION_PARAMETERS), derived(inst),
+                                   section(inst, FMU_SECTION_INPUTS), states(inst), dx, &diagnostics);
+    if (diagnostics.failed) return fail_as(inst, recoverable(inst), function, "%s", diagnostics.message);
+    if (status != 0)
+        return fail_as(inst, recoverable(inst), function, "the model could not compute its derivatives at this state");
+    for (i = 0; i < m->n_states; i++)
+        if (!isfinite(dx[i]))
+            return fail_as(inst, recoverable(inst), function, "the derivative of %s (x[%lu]) = %g is not finite at "
+                           "this state", state_name(inst, i), (unsigned long)i, dx[i]);
+    return FMU_OK;
+}
+
+/* Any finite time, also past the stop time: a master's solver may evaluate the derivatives beyond it to
+ * interpolate its output there (CVODE does), and no model's equations depend on the time. */
+fmu_status fmu_set_time(fmu_instance *inst, const char *function, double time)
+{
+    clock_header *clock = clock_of(inst);
+    if (!isfinite(time)) return fmu_error(inst, function, "time = %g is not finite", time);
+    clock->time = time;
+    clock->last_successful_time = time;
+    return FMU_OK;
+}
+
+fmu_status fmu_set_continuous_states(fmu_instance *inst, const char *function, const double x[], size_t nx)
+{
+    size_t i;
+    REQUIRE_ARRAY(x, nx, function);
+    if (check_length(inst, function, nx, fmu_n_continuous_states(inst), "continuous states") != FMU_OK)
+        return FMU_ERROR;
+    for (i = 0; i < nx; i++)
+        if (!isfinite(x[i]))
+            return fmu_error(inst, function, "the state %s (x[%lu]) = %g is not finite", state_name(inst, i),
+                             (unsigned long)i, x[i]);
+    memcpy(states(inst), x, nx * sizeof(double));
+    inst->outputs_stale = 1;
+    return FMU_OK;
+}
+
+fmu_status fmu_get_continuous_states(fmu_instance *inst, const char *function, double x[], size_t nx)
+{
+    REQUIRE_ARRAY(x, nx, function);
+    if (check_length(inst, function, nx, fmu_n_continuous_states(inst), "continuous states") != FMU_OK)
+        return FMU_ERROR;
+    if (!clock_of(inst)->initialized) {
+        char unreported[900]; /* the states as the start values set so far give them, once they are valid */
+        (void)invalid_start_values(inst, unreported, sizeof unreported);
+    }
+    memcpy(x, states(inst), nx * sizeof(double));
+    return FMU_OK;
+}
+
+fmu_status fmu_get_nominals(fmu_instance *inst, const char *function, double nominals[], size_t nx)
+{
+    size_t i;
+    REQUIRE_ARRAY(nominals, nx, function);
+    if (check_length(inst, function, nx, fmu_n_continuous_states(inst), "continuous states") != FMU_OK)
+        return FMU_ERROR;
+    for (i = 0; i < nx; i++) nominals[i] = 1.0; /* no better knowledge of their scale (FMI 2.0 section 3.2.2) */
+    return FMU_OK;
+}
+
+fmu_status fmu_get_derivatives(fmu_instance *inst, const char *function, double dx[], size_t nx)
+{
+    fmu_status status;
+    REQUIRE_ARRAY(dx, nx, function);
+    if (check_length(inst, function, nx, fmu_n_continuous_states(inst), "continuous states") != FMU_OK)
+        return FMU_ERROR;
+    /* into scratch first: a state the model cannot handle leaves the caller's array as it was */
+    if ((status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK) return status;
+    memcpy(dx, inst->scratch_derivatives, nx * sizeof(double));
+    return FMU_OK;
+}
+
+fmu_status fmu_get_event_indicators(fmu_instance *inst, const char *function, double z[], size_t ni)
+{
+    (void)z;
+    return check_length(inst, function, ni, 0, "event indicators");
+}
+
+/* The relative drift a step event lets the state take before the projection corrects it: the tolerance
+ * of the master's solver, where it gave one, else the parameter rtol. */
+static double drift_tolerance(const fmu_instance *inst)
+{
+    const double t = clock_of(inst)->tolerance;
+    return t > 0.0 ? t : solver(inst)->rtol;
+}
+
+/* Whether some state of `after` differs from `before` by more than the drift tolerance (nominals 1). */
+static int moved_beyond_tolerance(const fmu_instance *inst, const double *before, const double *after)
+{
+    const double tolerance = drift_tolerance(inst);
+    size_t i;
+    for (i = 0; i < inst->model->n_states; i++)
+        if (fabs(after[i] - before[i]) > tolerance * fmax(1.0, fabs(before[i]))) return 1;
+    return 0;
+}
+
+static void apply_projection(const fmu_instance *inst, double *x)
+{
+    inst->model->hooks->project(section(inst, FMU_SECTION_PARAMETERS), derived(inst),
+                                section(inst, FMU_SECTION_INPUTS), x);
+}
+
+fmu_status fmu_completed_integrator_step(fmu_instance *inst, const char *function, int *enter_event_mode)
+{
+    double *projected = inst->work; /* the solvers' scratch, unused in Model Exchange */
+    const size_t n = inst->model->n_states;
+    if (!enter_event_mode) return fmu_error(inst, function, "argument enterEventMode is NULL");
+    *enter_event_mode = 0;
+    if (!inst->model->hooks->project) return FMU_OK;
+    memcpy(projected, states(inst), n * sizeof(double));
+    apply_projection(inst, projected);
+    *enter_event_mode = moved_beyond_tolerance(inst, states(inst), projected);
+    return FMU_OK;
+}
+
+fmu_status fmu_update_discrete_states(fmu_instance *inst, const char *function, int *values_changed,
+                                      int *more_needed)
+{
+    double *x = states(inst), *before = inst->work;
+    const size_t n = inst->model->n_states;
+    size_t i;
+    if (!values_changed || !more_needed) return fmu_error(inst, function, "argument eventInfo is NULL");
+    *values_changed = 0;
+    *more_needed = 0;
+    if (!inst->model->hooks->project) return FMU_OK;
+    memcpy(before, x, n * sizeof(double));
+    apply_projection(inst, x);
+    if (!all_finite(x, n)) {
+        memcpy(x, before, n * sizeof(double));
+        return fmu_error(inst, function, "the model's projection made the state non-finite; the state is kept");
+    }
+    for (i = 0; i < n && !*values_changed; i++) *values_changed = x[i] != before[i];
+    /* A second projection of a state it moved beyond the tolerance may move it further (a guidance passing
+     * two waypoints at once); one it moved by rounding only is where it belongs. */
+    *more_needed = moved_beyond_tolerance(inst, before, x);
+    if (*values_changed) inst->outputs_stale = 1;
     return FMU_OK;
 }
 

@@ -74,10 +74,13 @@ struct fmu_instance {
     unsigned char *block;              /* everything that Reset, Get/SetFMUstate and serialization cover */
     unsigned char *instantiated_block; /* the block as instantiation left it, for a reset */
     double *work;                      /* integrator and output scratch, allocated once */
+    double *scratch_outputs;           /* parts of `work`: an output section computed before it is taken */
+    double *scratch_derivatives;       /* the derivatives of the states, n_states */
     /* The variables a step computes, listed once so that a step's cost does not grow with the
      * parameters a model has (Vessel6DOF has 234 matrix and table elements). */
     const fmu_variable **real_outputs;
     size_t n_real_outputs;
+    int outputs_stale; /* Model Exchange: a state or an input has changed since the outputs were computed */
 };
 
 /* ---- life cycle ---- */
@@ -91,8 +94,13 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
 void fmu_instance_release(fmu_instance *inst);
 
 int fmu_phase(const fmu_instance *inst);
-/* fmu_check_phase: FMU_OK when the instance is in one of the `allowed` phases (and a logCalls line),
- * else an error naming the phase. */
+/* Whether the model has derivatives a solver integrates, and so Model Exchange: not a model that moves by
+ * its exact flow. */
+int fmu_has_model_exchange(void);
+/* FMU_OK when the instance is of `interface` and in one of the `allowed` phases (and a logCalls line),
+ * else an error naming what is wrong. */
+fmu_status fmu_check_call(fmu_instance *inst, const char *function, int allowed, fmu_interface interface);
+/* The same for a function of both interfaces. */
 fmu_status fmu_check_phase(fmu_instance *inst, const char *function, int allowed);
 
 /* ---- logging ---- */
@@ -150,6 +158,28 @@ fmu_status fmu_do_step(fmu_instance *inst, const char *function, double t, doubl
 double fmu_last_successful_time(const fmu_instance *inst);
 /* Whether the FMU has reached the stop time of the experiment. */
 int fmu_reached_stop_time(const fmu_instance *inst);
+
+/* ---- Model Exchange ---- */
+
+/* The continuous states are the model's whole state vector; their nominals are 1. The functions that take
+ * an array check its length against it. */
+size_t fmu_n_continuous_states(const fmu_instance *inst);
+fmu_status fmu_set_time(fmu_instance *inst, const char *function, double time);
+fmu_status fmu_set_continuous_states(fmu_instance *inst, const char *function, const double x[], size_t nx);
+fmu_status fmu_get_continuous_states(fmu_instance *inst, const char *function, double x[], size_t nx);
+fmu_status fmu_get_nominals(fmu_instance *inst, const char *function, double nominals[], size_t nx);
+/* The derivatives at the current state and inputs, with no side effect: the same state gives the same
+ * derivatives. A state where the model cannot give them (or gives non-finite ones) is FMU_DISCARD. */
+fmu_status fmu_get_derivatives(fmu_instance *inst, const char *function, double dx[], size_t nx);
+/* No model has event indicators: only ni = 0 is accepted. */
+fmu_status fmu_get_event_indicators(fmu_instance *inst, const char *function, double z[], size_t ni);
+/* A step event: *enter_event_mode is 1 when the model's projection would move the state by more than the
+ * tolerance (a waypoint passed, a quaternion's norm drifted); the state is not changed here. */
+fmu_status fmu_completed_integrator_step(fmu_instance *inst, const char *function, int *enter_event_mode);
+/* In Event Mode: applies the projection. *values_changed says whether any state changed, *more_needed
+ * whether it moved by more than the tolerance (then the projection is applied again by the next call). */
+fmu_status fmu_update_discrete_states(fmu_instance *inst, const char *function, int *values_changed,
+                                      int *more_needed);
 
 /* ---- FMU states: copies of the data block, owned by the instance that made them ---- */
 

@@ -46,7 +46,10 @@ typedef enum {
     FMU_SECTION_INPUTS,     /* struct model_inputs */
     FMU_SECTION_STATES,     /* double[n_states], the integrated state vector */
     FMU_SECTION_OUTPUTS,    /* struct model_outputs: outputs computed from the state */
-    FMU_SECTION_COUNT
+    FMU_SECTION_COUNT,      /* the sections of the data block */
+    /* der(x): not kept in the data block but computed from the state when read, at offset i * sizeof(double)
+     * for state i (the variables Model Exchange adds) */
+    FMU_SECTION_DERIVATIVES = FMU_SECTION_COUNT
 } fmu_section;
 
 typedef struct {

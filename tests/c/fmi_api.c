@@ -46,6 +46,16 @@ static const struct {
     MEMBER(getIntegerStatus, "fmi2GetIntegerStatus"),
     MEMBER(getBooleanStatus, "fmi2GetBooleanStatus"),
     MEMBER(getStringStatus, "fmi2GetStringStatus"),
+    MEMBER(enterEventMode, "fmi2EnterEventMode"),
+    MEMBER(newDiscreteStates, "fmi2NewDiscreteStates"),
+    MEMBER(enterContinuousTimeMode, "fmi2EnterContinuousTimeMode"),
+    MEMBER(completedIntegratorStep, "fmi2CompletedIntegratorStep"),
+    MEMBER(setTime, "fmi2SetTime"),
+    MEMBER(setContinuousStates, "fmi2SetContinuousStates"),
+    MEMBER(getDerivatives, "fmi2GetDerivatives"),
+    MEMBER(getEventIndicators, "fmi2GetEventIndicators"),
+    MEMBER(getContinuousStates, "fmi2GetContinuousStates"),
+    MEMBER(getNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates"),
 };
 
 const char *fmi2_api_load(void *library, fmi2_api *api)

@@ -1,5 +1,6 @@
-/* The FMI 2.0 Co-Simulation functions of one FMU binary, found with dlsym() as an importer finds
- * them. Shared by the drivers that load the sanitizer builds (fmi_sanitizer_driver.c, fmi_fuzzer.c). */
+/* The FMI 2.0 functions of one FMU binary (Co-Simulation and Model Exchange), found with dlsym() as an
+ * importer finds them. Shared by the drivers that load the sanitizer builds (fmi_sanitizer_driver.c,
+ * fmi_fuzzer.c). */
 #ifndef FMI_API_H
 #define FMI_API_H
 
@@ -40,6 +41,17 @@ typedef struct {
     fmi2GetIntegerStatusTYPE *getIntegerStatus;
     fmi2GetBooleanStatusTYPE *getBooleanStatus;
     fmi2GetStringStatusTYPE *getStringStatus;
+    /* Model Exchange */
+    fmi2EnterEventModeTYPE *enterEventMode;
+    fmi2NewDiscreteStatesTYPE *newDiscreteStates;
+    fmi2EnterContinuousTimeModeTYPE *enterContinuousTimeMode;
+    fmi2CompletedIntegratorStepTYPE *completedIntegratorStep;
+    fmi2SetTimeTYPE *setTime;
+    fmi2SetContinuousStatesTYPE *setContinuousStates;
+    fmi2GetDerivativesTYPE *getDerivatives;
+    fmi2GetEventIndicatorsTYPE *getEventIndicators;
+    fmi2GetContinuousStatesTYPE *getContinuousStates;
+    fmi2GetNominalsOfContinuousStatesTYPE *getNominalsOfContinuousStates;
 } fmi2_api;
 
 /* Fills every member from the loaded library. Returns NULL, or the name of the first function the

@@ -1,5 +1,5 @@
-/* A seeded, reproducible fuzzer of the FMI 2.0 Co-Simulation API of one vesselfmu FMU binary built
- * with AddressSanitizer and UBSan (tests/fmi/test_fuzzer.py builds it and runs it on every FMU).
+/* A seeded, reproducible fuzzer of the FMI 2.0 API (Co-Simulation and Model Exchange) of one vesselfmu FMU
+ * binary built with AddressSanitizer and UBSan (tests/fmi/test_fuzzer.py builds it and runs it on every FMU).
  *
  *     fmi_fuzzer <binary.so> <variables.txt> [--seed N] [--seconds S] [--threads T] [--instances N]
  *                [--hang-seconds S] [--scenario NAME] [--replay SEED:CASE] [--trace]
@@ -9,6 +9,9 @@
  *     default_step 0.05
  *     start_time 0
  *     variable <vr> <R|I|B> <causality> <variability> <initial> <min> <max> <start> <name>
+ *     model_exchange <number of continuous states>      (0, or absent: Co-Simulation only)
+ *     state <vr>          a continuous state of Model Exchange, in the order of the state vector
+ *     derivative <vr>     the variable der(x) of a continuous state
  *
  * The run is a series of cases. Case k of seed s runs from its own random stream, derived from (s, k)
  * alone, so `--replay s:k` repeats it call for call (with --trace, printing every call). Each of
@@ -24,6 +27,9 @@
  *   extreme_time start times from -1e300 to 1e300, step sizes from the smallest denormal to DBL_MAX
  *   settings     solver settings and model parameters far from their defaults, then default steps
  *   many         up to --instances instances at once, stepped in turn, compared with one run alone
+ *   model_exchange  random legal and illegal call sequences of the Model Exchange state machine (event
+ *                and continuous-time mode, times, states of the right and the wrong length, NaN states,
+ *                step events, FMU states), stepped by an Euler solver of the fuzzer's own
  *
  * Oracles (each violation is a finding, printed with its reproducer and the last calls of its case):
  *   - no sanitizer report, no crash (the sanitizer's death callback prints the cases that were running);
@@ -37,6 +43,8 @@
  *   - what the layer serialized it deserializes again, in the same and in another instance, and the
  *     restored instance reads back the values it had;
  *   - fmi2LastSuccessfulTime is t + h, later than t, after a DoStep(t, h) that returned fmi2OK;
+ *   - Model Exchange: fmi2GetDerivatives gives the same bits twice at one state, finite when fmi2OK;
+ *     fmi2GetContinuousStates gives back what fmi2SetContinuousStates set; nominals are positive;
  *   - an FMU state is refused by an instance that did not make it;
  *   - instances do not disturb one another.
  *
@@ -75,8 +83,12 @@
 #define CLOCK_INITIALIZED 44u
 #define CLOCK_SIZE 48u
 
-/* The instance states of FMI 2.0 section 4.2.4, as the layer numbers them in its clock. */
-enum { INSTANTIATED = 1, INITIALIZATION = 2, STEP_COMPLETE = 4, TERMINATED = 8, ERROR_STATE = 16, UNKNOWN = 0 };
+/* The instance states of FMI 2.0 sections 3.2.3 and 4.2.4, as the layer numbers them in its clock. */
+enum {
+    INSTANTIATED = 1, INITIALIZATION = 2, STEP_COMPLETE = 4, TERMINATED = 8, ERROR_STATE = 16, EVENT_MODE = 32,
+    CONTINUOUS_TIME = 64, UNKNOWN = 0
+};
+#define RUNNING (STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME) /* after initialization, before termination */
 
 #define SLOW_CALL_SECONDS 1.0 /* of the calling thread's CPU time */
 #define MAX_CASE_INSTANCES 3
@@ -97,6 +109,8 @@ typedef struct {
     int exact; /* initial="exact": a start value that may be set before initialization ends */
     double min, max, start;
     long offset; /* byte offset in the serialized state, -1 where not found */
+    int state;      /* a continuous state of Model Exchange */
+    int derivative; /* der(x) of one: computed when read */
 } variable;
 
 typedef struct {
@@ -114,6 +128,7 @@ typedef struct {
     long seed, solver, max_step, rtol, atol; /* indices of these parameters, or -1 */
     fmi2ValueReference unknown_vr;   /* a value reference no variable has */
     size_t state_size;               /* of a serialized state */
+    size_t nx;                       /* continuous states of Model Exchange; 0: Co-Simulation only */
 } model;
 
 static model M;
@@ -375,6 +390,7 @@ typedef struct {
 typedef struct {
     fmi2Component c;
     char label;
+    int me; /* instantiated for Model Exchange */
     int phase;
     int initialized; /* left fmi2ExitInitializationMode since the last reset: every output is computed */
     int stop_defined;
@@ -400,13 +416,16 @@ static const char *phase_name(int p)
     case STEP_COMPLETE: return "stepComplete";
     case TERMINATED: return "terminated";
     case ERROR_STATE: return "error";
+    case EVENT_MODE: return "eventMode";
+    case CONTINUOUS_TIME: return "continuousTimeMode";
     default: return "unknown";
     }
 }
 
 static int known_phase(int p)
 {
-    return p == INSTANTIATED || p == INITIALIZATION || p == STEP_COMPLETE || p == TERMINATED || p == ERROR_STATE;
+    return p == INSTANTIATED || p == INITIALIZATION || p == STEP_COMPLETE || p == TERMINATED || p == ERROR_STATE ||
+           p == EVENT_MODE || p == CONTINUOUS_TIME;
 }
 
 /* What a call whose phase rule is `allowed` may return in the instance's state. */
@@ -432,7 +451,9 @@ static const variable *find(fmi2ValueReference vr)
 static int settable(const variable *v, int phase)
 {
     if (phase & (INSTANTIATED | INITIALIZATION)) return v->exact || v->causality == INPUT;
-    if (phase & STEP_COMPLETE) return v->causality == INPUT;
+    if (phase & (STEP_COMPLETE | EVENT_MODE)) return v->causality == INPUT;
+    /* Continuous-Time Mode: the continuous inputs and the continuous states (FMI 2.0 section 3.2.3) */
+    if (phase & CONTINUOUS_TIME) return v->type == 'R' && (v->causality == INPUT || v->state);
     return 0;
 }
 
@@ -543,14 +564,16 @@ static int read_int(const unsigned char *bytes, size_t offset)
 
 static worker *W(fuzz_case *fc) { return fc->w; }
 
-static int instantiate(fuzz_case *fc, instance *in)
+/* A Co-Simulation instance, or (me = 1) a Model Exchange one. */
+static int instantiate_as(fuzz_case *fc, instance *in, int me)
 {
     call k;
     fmi2Component c;
     char name[32];
     snprintf(name, sizeof name, "%c", fc->next_label);
-    begin(W(fc), &k, "fmi2Instantiate", "\"%s\"", name);
-    c = F.instantiate(name, fmi2CoSimulation, M.guid, "", &W(fc)->callbacks, fmi2False, fmi2False);
+    begin(W(fc), &k, "fmi2Instantiate", "\"%s\", %s", name, me ? "fmi2ModelExchange" : "fmi2CoSimulation");
+    c = F.instantiate(name, me ? fmi2ModelExchange : fmi2CoSimulation, M.guid, "", &W(fc)->callbacks, fmi2False,
+                      fmi2False);
     end_untimed(&k, c ? " -> an instance" : " -> NULL");
     if (!c) {
         finding(W(fc), "legal call refused", "fmi2Instantiate returned NULL for a valid GUID");
@@ -558,6 +581,7 @@ static int instantiate(fuzz_case *fc, instance *in)
     }
     memset(in, 0, sizeof *in);
     in->c = c;
+    in->me = me;
     in->label = fc->next_label;
     fc->next_label = fc->next_label == 'Z' ? 'a' : fc->next_label == 'z' ? 'A' : (char)(fc->next_label + 1);
     in->phase = INSTANTIATED;
@@ -576,11 +600,15 @@ static void release(fuzz_case *fc, instance *in)
     in->c = NULL;
 }
 
-static instance *add_instance(fuzz_case *fc)
+static int instantiate(fuzz_case *fc, instance *in) { return instantiate_as(fc, in, 0); }
+
+static instance *add_instance_as(fuzz_case *fc, int me)
 {
-    if (fc->n >= MAX_CASE_INSTANCES || !instantiate(fc, &fc->inst[fc->n])) return NULL;
+    if (fc->n >= MAX_CASE_INSTANCES || !instantiate_as(fc, &fc->inst[fc->n], me)) return NULL;
     return &fc->inst[fc->n++];
 }
+
+static instance *add_instance(fuzz_case *fc) { return add_instance_as(fc, 0); }
 
 static void free_instance(fuzz_case *fc, int i)
 {
@@ -634,7 +662,7 @@ static void check_outputs(fuzz_case *fc, instance *in, const char *after_what);
 static fmi2Status exit_initialization(fuzz_case *fc, instance *in)
 {
     const fmi2Status s = change_phase(fc, in, "fmi2ExitInitializationMode", F.exitInitializationMode,
-                                      INITIALIZATION, STEP_COMPLETE);
+                                      INITIALIZATION, in->me ? EVENT_MODE : STEP_COMPLETE);
     if (s == fmi2OK) {
         in->initialized = 1;
         check_outputs(fc, in, "fmi2ExitInitializationMode");
@@ -644,7 +672,7 @@ static fmi2Status exit_initialization(fuzz_case *fc, instance *in)
 
 static fmi2Status terminate(fuzz_case *fc, instance *in)
 {
-    return change_phase(fc, in, "fmi2Terminate", F.terminate, STEP_COMPLETE, TERMINATED);
+    return change_phase(fc, in, "fmi2Terminate", F.terminate, RUNNING, TERMINATED);
 }
 
 static fmi2Status reset(fuzz_case *fc, instance *in)
@@ -667,9 +695,10 @@ static void check_outputs(fuzz_case *fc, instance *in, const char *after_what)
     fmi2Status s;
     size_t i;
     int expectation;
-    if (M.n_outputs == 0 || !(in->phase & (INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR_STATE))) return;
-    /* Pure reads after initialization; in Initialization Mode a read computes the outputs, which may fail. */
-    expectation = in->phase == INITIALIZATION ? EITHER : MUST_OK;
+    if (M.n_outputs == 0 || !(in->phase & (INITIALIZATION | RUNNING | TERMINATED | ERROR_STATE))) return;
+    /* Pure reads after initialization; in Initialization Mode a read computes the outputs, which may fail, and
+     * so in Model Exchange at the states and inputs the master set. */
+    expectation = in->phase == INITIALIZATION || in->me ? EITHER : MUST_OK;
     y = (double *)malloc(M.n_outputs * sizeof(double));
     if (!y) return;
     begin(W(fc), &k, "fmi2GetReal", "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
@@ -731,11 +760,11 @@ static double *read_all_reals(fuzz_case *fc, instance *in)
     double *values;
     call k;
     fmi2Status s;
-    if (!(in->phase & (STEP_COMPLETE | TERMINATED | ERROR_STATE))) return NULL;
+    if (!(in->phase & (RUNNING | TERMINATED | ERROR_STATE))) return NULL;
     values = (double *)malloc((M.n_reals + 1) * sizeof(double));
     if (!values) return NULL;
     begin(W(fc), &k, "fmi2GetReal", "%c, all %lu Reals", in->label, (unsigned long)M.n_reals);
-    s = end(&k, F.getReal(in->c, M.reals, M.n_reals, values), MUST_OK);
+    s = end(&k, F.getReal(in->c, M.reals, M.n_reals, values), in->me ? EITHER : MUST_OK);
     after(in, s);
     if (s != fmi2OK) {
         free(values);
@@ -924,7 +953,7 @@ static void describe_values(char *text, size_t size, const fmi2ValueReference *v
 static int set_expectation(const instance *in, const fmi2ValueReference *vr, size_t n, char type)
 {
     size_t i;
-    int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | STEP_COMPLETE);
+    int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | RUNNING);
     if (expectation != EITHER || in->phase == UNKNOWN) return expectation;
     for (i = 0; i < n; i++) {
         const variable *v = find(vr[i]);
@@ -963,7 +992,7 @@ static void set_boolean_or_string(fuzz_case *fc, instance *in)
     const variable *v = &M.v[below(&fc->r, (unsigned)M.n)];
     const fmi2Boolean b = (fmi2Boolean)below(&fc->r, 3);
     const fmi2String text = "x";
-    int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | STEP_COMPLETE);
+    int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | RUNNING);
     call k;
     fmi2Status s;
     if (expectation == EITHER && in->phase != UNKNOWN && v->type != 'B') expectation = MUST_FAIL;
@@ -983,7 +1012,7 @@ static void get_values(fuzz_case *fc, instance *in)
     const variable *v = &M.v[below(&fc->r, (unsigned)M.n)];
     const fmi2ValueReference vr = chance(&fc->r, 0.05) ? M.unknown_vr : v->vr;
     const variable *found = find(vr);
-    int expectation = in_phase(in, INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR_STATE);
+    int expectation = in_phase(in, INITIALIZATION | RUNNING | TERMINATED | ERROR_STATE);
     unsigned which = below(&fc->r, 4);
     const char *function = which == 0 ? "fmi2GetReal" : which == 1 ? "fmi2GetInteger"
                          : which == 2 ? "fmi2GetBoolean" : "fmi2GetString";
@@ -996,7 +1025,9 @@ static void get_values(fuzz_case *fc, instance *in)
     fmi2Status s;
     if (expectation == EITHER && in->phase != UNKNOWN) {
         if (!found || found->type != type) expectation = MUST_FAIL;
-        else if (in->phase != INITIALIZATION) expectation = MUST_OK;
+        /* A derivative is computed when read, at a state where the model may not give one, and so are
+         * Model Exchange's outputs at the states and inputs the master set. */
+        else if (in->phase != INITIALIZATION && !found->derivative && !in->me) expectation = MUST_OK;
     }
     begin(W(fc), &k, function, "%c, %u %s", in->label, (unsigned)vr, found ? found->name : "(unknown)");
     switch (which) {
@@ -1007,9 +1038,9 @@ static void get_values(fuzz_case *fc, instance *in)
     }
     s = end(&k, s, expectation);
     after(in, s);
-    if (s == fmi2OK && which == 0 && found && found->causality == OUTPUT && !isfinite(real) &&
-        (in->initialized || !found->exact))
-        finding(W(fc), "non-finite output", "output %s = %g read with fmi2OK (instance %c, %s)", found->name, real,
+    if (s == fmi2OK && which == 0 && found && (found->causality == OUTPUT || found->derivative) &&
+        !isfinite(real) && (in->initialized || !found->exact))
+        finding(W(fc), "non-finite output", "%s = %g read with fmi2OK (instance %c, %s)", found->name, real,
                 in->label, phase_name(in->phase));
 }
 
@@ -1135,9 +1166,14 @@ static void bad_instantiation(fuzz_case *fc)
     default: c = F.instantiate("x", fmi2CoSimulation, M.guid, "", &no_allocator, fmi2False, fmi2False); break;
     }
     end_untimed(&k, c ? " -> an instance" : " -> NULL");
-    if (c) {
+    if (c && which == 1 && M.nx > 0) { /* a model with Model Exchange: a legal instantiation */
+        F.freeInstance(c);
+    } else if (c) {
         finding(W(fc), "forbidden call accepted", "fmi2Instantiate with %s returned an instance", what[which]);
         F.freeInstance(c);
+    } else if (which == 1 && M.nx > 0) {
+        finding(W(fc), "legal call refused", "fmi2Instantiate for Model Exchange returned NULL (log: \"%s\")",
+                W(fc)->last_error);
     } else if (which < 4 && (W(fc)->errors == errors || !strstr(W(fc)->last_error, "fmi2Instantiate"))) {
         finding(W(fc), "silent error", "fmi2Instantiate with %s returned NULL without a log line naming it",
                 what[which]);
@@ -1267,6 +1303,13 @@ static double extreme_step(rng *r)
     return M.default_step;
 }
 
+/* Out of the error state: a state of its own, or a reset. */
+static void recover(fuzz_case *fc, instance *in)
+{
+    if (in->n_states && chance(&fc->r, 0.5)) set_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states));
+    else reset(fc, in);
+}
+
 static void scenario_sequence(fuzz_case *fc)
 {
     int calls = 20 + (int)below(&fc->r, 140), c;
@@ -1287,10 +1330,7 @@ static void scenario_sequence(fuzz_case *fc)
             case INITIALIZATION: exit_initialization(fc, in); break;
             case STEP_COMPLETE: set_inputs(fc, in, 0, c);
                 do_step(fc, in, in->time, chance(&fc->r, 0.8) ? M.default_step : extreme_step(&fc->r)); break;
-            case ERROR_STATE:
-                if (in->n_states && chance(&fc->r, 0.5)) set_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states));
-                else reset(fc, in);
-                break;
+            case ERROR_STATE: recover(fc, in); break;
             default: reset(fc, in); break;
             }
             continue;
@@ -1603,17 +1643,342 @@ done:
     free(y);
 }
 
+/* ---- Model Exchange: the fuzzer is the solver ---- */
+
+static fmi2Status enter_event_mode(fuzz_case *fc, instance *in)
+{
+    return change_phase(fc, in, "fmi2EnterEventMode", F.enterEventMode, EVENT_MODE | CONTINUOUS_TIME, EVENT_MODE);
+}
+
+static fmi2Status enter_continuous_time_mode(fuzz_case *fc, instance *in)
+{
+    return change_phase(fc, in, "fmi2EnterContinuousTimeMode", F.enterContinuousTimeMode, EVENT_MODE,
+                        CONTINUOUS_TIME);
+}
+
+/* One fmi2NewDiscreteStates; returns 1 while the FMU needs another. */
+static int new_discrete_states(fuzz_case *fc, instance *in)
+{
+    call k;
+    fmi2Status s;
+    fmi2EventInfo info;
+    memset(&info, 0x5a, sizeof info);
+    begin(W(fc), &k, "fmi2NewDiscreteStates", "%c", in->label);
+    s = end(&k, F.newDiscreteStates(in->c, &info), in_phase(in, EVENT_MODE) == EITHER ? MUST_OK : MUST_FAIL);
+    after(in, s);
+    if (s != fmi2OK) return 0;
+    if (info.terminateSimulation != fmi2False || info.nominalsOfContinuousStatesChanged != fmi2False ||
+        info.nextEventTimeDefined != fmi2False ||
+        (info.newDiscreteStatesNeeded != fmi2False && info.newDiscreteStatesNeeded != fmi2True) ||
+        (info.valuesOfContinuousStatesChanged != fmi2False && info.valuesOfContinuousStatesChanged != fmi2True))
+        finding(W(fc), "bad event info", "fmi2NewDiscreteStates: terminate %d, nominals changed %d, time event %d, "
+                "needed %d, values changed %d", info.terminateSimulation, info.nominalsOfContinuousStatesChanged,
+                info.nextEventTimeDefined, info.newDiscreteStatesNeeded, info.valuesOfContinuousStatesChanged);
+    return info.newDiscreteStatesNeeded == fmi2True;
+}
+
+/* The event iteration, then Continuous-Time Mode; an iteration that does not end is a finding. */
+static void event_iteration(fuzz_case *fc, instance *in)
+{
+    int n = 0;
+    while (in->phase == EVENT_MODE && new_discrete_states(fc, in))
+        if (++n == 100) {
+            finding(W(fc), "endless event iteration", "fmi2NewDiscreteStates still needs new discrete states after "
+                    "%d calls", n);
+            return;
+        }
+    if (in->phase == EVENT_MODE) enter_continuous_time_mode(fc, in);
+}
+
+static fmi2Status set_time(fuzz_case *fc, instance *in, double t)
+{
+    call k;
+    fmi2Status s;
+    int expectation = in_phase(in, EVENT_MODE | CONTINUOUS_TIME);
+    if (expectation == EITHER && in->phase != UNKNOWN) expectation = isfinite(t) ? MUST_OK : MUST_FAIL;
+    begin(W(fc), &k, "fmi2SetTime", "%c, %.17g", in->label, t);
+    s = end(&k, F.setTime(in->c, t), expectation);
+    after(in, s);
+    if (s == fmi2OK) in->time = t;
+    return s;
+}
+
+/* The phases in which the state, its derivatives and its nominals may be read. */
+#define ME_READABLE (INITIALIZATION | EVENT_MODE | CONTINUOUS_TIME | TERMINATED | ERROR_STATE)
+
+/* An array length the call must accept (nx) or refuse (any other). */
+static size_t some_length(fuzz_case *fc)
+{
+    return chance(&fc->r, 0.85) ? M.nx : chance(&fc->r, 0.5) ? M.nx + 1 : (M.nx > 0 ? M.nx - 1 : 1);
+}
+
+static fmi2Status get_continuous_states(fuzz_case *fc, instance *in, double *x, size_t n)
+{
+    call k;
+    fmi2Status s;
+    int expectation = in_phase(in, ME_READABLE);
+    if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == M.nx && (x || n == 0) ? MUST_OK : MUST_FAIL;
+    begin(W(fc), &k, "fmi2GetContinuousStates", "%c, nx = %lu%s", in->label, (unsigned long)n, x ? "" : ", NULL");
+    s = end(&k, F.getContinuousStates(in->c, x, n), expectation);
+    after(in, s);
+    return s;
+}
+
+/* Sets x (n values) and reads it back: what was set is what is read. */
+static fmi2Status set_continuous_states(fuzz_case *fc, instance *in, const double *x, size_t n)
+{
+    call k;
+    fmi2Status s;
+    size_t i;
+    int expectation = in_phase(in, CONTINUOUS_TIME), finite = 1;
+    double *back;
+    for (i = 0; x && i < n; i++) finite &= isfinite(x[i]) != 0;
+    if (expectation == EITHER && in->phase != UNKNOWN)
+        expectation = n == M.nx && finite && (x || n == 0) ? MUST_OK : MUST_FAIL;
+    begin(W(fc), &k, "fmi2SetContinuousStates", "%c, nx = %lu%s", in->label, (unsigned long)n,
+          !x ? ", NULL" : finite ? "" : ", not all finite");
+    s = end(&k, F.setContinuousStates(in->c, x, n), expectation);
+    after(in, s);
+    if (s != fmi2OK || !x || !(back = (double *)malloc((M.nx + 1) * sizeof(double)))) return s;
+    if (get_continuous_states(fc, in, back, M.nx) == fmi2OK && memcmp(back, x, M.nx * sizeof(double)) != 0)
+        finding(W(fc), "states do not round-trip", "fmi2GetContinuousStates does not give back what "
+                "fmi2SetContinuousStates set");
+    free(back);
+    return s;
+}
+
+/* The derivatives, twice: at one state they are the same bits, and finite when the call says fmi2OK. */
+static fmi2Status get_derivatives(fuzz_case *fc, instance *in, double *dx, size_t n)
+{
+    call k;
+    fmi2Status s, again;
+    size_t i;
+    double *second;
+    int expectation = in_phase(in, ME_READABLE);
+    if (expectation == EITHER && in->phase != UNKNOWN && n != M.nx) expectation = MUST_FAIL;
+    begin(W(fc), &k, "fmi2GetDerivatives", "%c, nx = %lu", in->label, (unsigned long)n);
+    s = end(&k, F.getDerivatives(in->c, dx, n), expectation);
+    after(in, s);
+    if (s != fmi2OK) return s;
+    for (i = 0; i < n; i++)
+        if (!isfinite(dx[i])) {
+            finding(W(fc), "non-finite output", "fmi2GetDerivatives returned fmi2OK with dx[%lu] = %g",
+                    (unsigned long)i, dx[i]);
+            return s;
+        }
+    if (!(second = (double *)malloc((n + 1) * sizeof(double)))) return s;
+    begin(W(fc), &k, "fmi2GetDerivatives", "%c, again at the same state", in->label);
+    again = end(&k, F.getDerivatives(in->c, second, n), MUST_OK);
+    after(in, again);
+    if (again == fmi2OK && memcmp(second, dx, n * sizeof(double)) != 0)
+        finding(W(fc), "derivatives not repeatable", "fmi2GetDerivatives gave other values at the same state");
+    free(second);
+    return s;
+}
+
+/* Returns 1 when the FMU asks for a step event. */
+static int completed_integrator_step(fuzz_case *fc, instance *in)
+{
+    call k;
+    fmi2Status s;
+    fmi2Boolean enter = fmi2False, terminate = fmi2True;
+    begin(W(fc), &k, "fmi2CompletedIntegratorStep", "%c", in->label);
+    s = end(&k, F.completedIntegratorStep(in->c, fmi2True, &enter, &terminate),
+            in_phase(in, CONTINUOUS_TIME) == EITHER ? MUST_OK : MUST_FAIL);
+    after(in, s);
+    if (s != fmi2OK) return 0;
+    if (terminate != fmi2False)
+        finding(W(fc), "bad event info", "fmi2CompletedIntegratorStep asks to terminate the simulation");
+    return enter == fmi2True;
+}
+
+static void nominals_and_indicators(fuzz_case *fc, instance *in)
+{
+    call k;
+    fmi2Status s;
+    size_t n = some_length(fc), i;
+    double *values = (double *)calloc(M.nx + 2, sizeof(double));
+    int expectation = in_phase(in, INSTANTIATED | ME_READABLE);
+    if (!values) return;
+    if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == M.nx ? MUST_OK : MUST_FAIL;
+    begin(W(fc), &k, "fmi2GetNominalsOfContinuousStates", "%c, nx = %lu", in->label, (unsigned long)n);
+    s = end(&k, F.getNominalsOfContinuousStates(in->c, values, n), expectation);
+    after(in, s);
+    for (i = 0; s == fmi2OK && i < n; i++)
+        if (!(values[i] > 0.0)) finding(W(fc), "bad nominal", "the nominal of state %lu is %g", (unsigned long)i,
+                                        values[i]);
+    n = chance(&fc->r, 0.7) ? 0 : 1 + below(&fc->r, 3);
+    expectation = in_phase(in, ME_READABLE);
+    if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == 0 ? MUST_OK : MUST_FAIL;
+    begin(W(fc), &k, "fmi2GetEventIndicators", "%c, ni = %lu", in->label, (unsigned long)n);
+    s = end(&k, F.getEventIndicators(in->c, n ? values : NULL, n), expectation);
+    after(in, s);
+    free(values);
+}
+
+/* One explicit Euler step of h, as a master's solver takes it, with the step event the FMU may ask for. */
+static void euler_step(fuzz_case *fc, instance *in, double h)
+{
+    double *x = (double *)calloc(M.nx + 1, sizeof(double)), *dx = (double *)calloc(M.nx + 1, sizeof(double));
+    size_t i;
+    if (x && dx && get_continuous_states(fc, in, x, M.nx) == fmi2OK && get_derivatives(fc, in, dx, M.nx) == fmi2OK) {
+        for (i = 0; i < M.nx; i++) x[i] += h * dx[i];
+        if (set_time(fc, in, in->time + h) == fmi2OK && set_continuous_states(fc, in, x, M.nx) == fmi2OK &&
+            completed_integrator_step(fc, in) && enter_event_mode(fc, in) == fmi2OK)
+            event_iteration(fc, in);
+    }
+    free(x);
+    free(dx);
+}
+
+/* A state perturbed, or not finite, or of the wrong length: fmi2SetContinuousStates judges it. */
+static void random_states(fuzz_case *fc, instance *in)
+{
+    const size_t n = some_length(fc);
+    double *x = (double *)calloc(M.nx + 2, sizeof(double));
+    size_t i;
+    if (!x) return;
+    if (get_continuous_states(fc, in, x, M.nx) == fmi2OK || in->phase != ERROR_STATE) {
+        for (i = 0; i < n; i++) {
+            const unsigned how = below(&fc->r, 10);
+            x[i] = how == 0 ? NAN : how == 1 ? INFINITY : how == 2 ? x[i] * (1.0 + 1e-3 * uniform(&fc->r))
+                 : how == 3 ? ldexp(uniform(&fc->r) - 0.5, (int)below(&fc->r, 60)) : x[i];
+        }
+        set_continuous_states(fc, in, chance(&fc->r, 0.03) ? NULL : x, n);
+    }
+    free(x);
+}
+
+/* A Co-Simulation function called on a Model Exchange instance, or the other way round: refused. */
+static void wrong_interface(fuzz_case *fc, instance *in)
+{
+    call k;
+    fmi2Status s;
+    double value = 0.0, x[1] = {0.0};
+    fmi2Boolean flag;
+    fmi2EventInfo info;
+    const fmi2ValueReference vr = M.v[0].vr;
+    const fmi2Integer order = 1;
+    const unsigned which = below(&fc->r, 4);
+    if (in->me) {
+        static const char *const names[] = {"fmi2DoStep", "fmi2GetRealStatus", "fmi2SetRealInputDerivatives",
+                                            "fmi2CancelStep"};
+        begin(W(fc), &k, names[which], "%c, a Model Exchange instance", in->label);
+        switch (which) {
+        case 0: s = F.doStep(in->c, in->time, M.default_step, fmi2False); break;
+        case 1: s = F.getRealStatus(in->c, fmi2LastSuccessfulTime, &value); break;
+        case 2: s = F.setRealInputDerivatives(in->c, &vr, 1, &order, &value); break;
+        default: s = F.cancelStep(in->c); break;
+        }
+    } else {
+        static const char *const names[] = {"fmi2GetDerivatives", "fmi2EnterEventMode", "fmi2NewDiscreteStates",
+                                            "fmi2CompletedIntegratorStep"};
+        begin(W(fc), &k, names[which], "%c, a Co-Simulation instance", in->label);
+        switch (which) {
+        case 0: s = F.getDerivatives(in->c, x, 0); break;
+        case 1: s = F.enterEventMode(in->c); break;
+        case 2: s = F.newDiscreteStates(in->c, &info); break;
+        default: s = F.completedIntegratorStep(in->c, fmi2True, &flag, &flag); break;
+        }
+    }
+    s = end(&k, s, MUST_FAIL);
+    after(in, s);
+}
+
+static void scenario_model_exchange(fuzz_case *fc)
+{
+    int calls = 20 + (int)below(&fc->r, 140), c;
+    const double h = 0.1 * M.default_step;
+    if (M.nx == 0) { /* Co-Simulation only: the Model Exchange functions are refused on its instances */
+        instance *in = add_instance(fc);
+        if (in) wrong_interface(fc, in);
+        return;
+    }
+    add_instance_as(fc, 1);
+    if (chance(&fc->r, 0.3)) add_instance_as(fc, chance(&fc->r, 0.5));
+    for (c = 0; c < calls && !fc->abandon; c++) {
+        instance *in;
+        double *x;
+        if (fc->n == 0) {
+            add_instance_as(fc, 1);
+            continue;
+        }
+        in = &fc->inst[below(&fc->r, (unsigned)fc->n)];
+        if (!in->me) { /* the other interface's functions, and the states of a Model Exchange instance */
+            if (chance(&fc->r, 0.5)) wrong_interface(fc, in);
+            else if (fc->n > 1 && fc->inst[0].me && fc->inst[0].n_states > 0) foreign_state(fc, &fc->inst[0], in);
+            continue;
+        }
+        if (chance(&fc->r, 0.5)) { /* the natural next call, so that runs get somewhere */
+            switch (in->phase) {
+            case INSTANTIATED: setup(fc, in, M.start_time, 0, 0.0); enter_initialization(fc, in); break;
+            case INITIALIZATION: set_inputs(fc, in, 0, c); exit_initialization(fc, in); break;
+            case EVENT_MODE: event_iteration(fc, in); break;
+            case CONTINUOUS_TIME: set_inputs(fc, in, 0, c); euler_step(fc, in, h); break;
+            case ERROR_STATE: recover(fc, in); break;
+            default: reset(fc, in); break;
+            }
+            continue;
+        }
+        switch (below(&fc->r, 20)) {
+        case 0: setup(fc, in, extreme_time(&fc->r), (int)below(&fc->r, 2), in->time + 100.0 * uniform(&fc->r)); break;
+        case 1: enter_initialization(fc, in); break;
+        case 2: exit_initialization(fc, in); break;
+        case 3: terminate(fc, in); break;
+        case 4: set_values(fc, in, chance(&fc->r, 0.8) ? 'R' : 'I', 0.3); break;
+        case 5: get_values(fc, in); break;
+        case 6: set_time(fc, in, chance(&fc->r, 0.7) ? in->time + h * uniform(&fc->r) : extreme_time(&fc->r)); break;
+        case 7:
+            if ((x = (double *)calloc(M.nx + 2, sizeof(double))) != NULL) {
+                get_continuous_states(fc, in, chance(&fc->r, 0.03) ? NULL : x, some_length(fc));
+                free(x);
+            }
+            break;
+        case 8: random_states(fc, in); break;
+        case 9:
+            if ((x = (double *)calloc(M.nx + 2, sizeof(double))) != NULL) {
+                get_derivatives(fc, in, x, some_length(fc));
+                free(x);
+            }
+            break;
+        case 10: if (completed_integrator_step(fc, in)) enter_event_mode(fc, in); break;
+        case 11: enter_event_mode(fc, in); break;
+        case 12: enter_continuous_time_mode(fc, in); break;
+        case 13: new_discrete_states(fc, in); break;
+        case 14: nominals_and_indicators(fc, in); break;
+        case 15: get_state(fc, in, chance(&fc->r, 0.3)); break;
+        case 16: if (in->n_states) set_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states)); break;
+        case 17:
+            if (in->n_states) {
+                const int slot = (int)below(&fc->r, (unsigned)in->n_states);
+                unsigned char *bytes = serialize(fc, in, slot);
+                if (bytes) {
+                    const state_record *made = deserialize(fc, in, bytes, M.state_size, &in->states[slot], READ_BACK,
+                                                           "its own serialized state");
+                    if (made) set_state(fc, in, (int)(made - in->states));
+                    free(bytes);
+                }
+            }
+            break;
+        case 18: wrong_interface(fc, in); break;
+        default: check_outputs(fc, in, "a call of Model Exchange"); break;
+        }
+    }
+}
+
 /* ---- running cases ---- */
 
-typedef enum { SEQUENCE, CORRUPT, ROUND_TRIP, FOREIGN, EXTREME_TIME, SETTINGS, MANY, N_SCENARIOS } scenario;
+typedef enum {
+    SEQUENCE, CORRUPT, ROUND_TRIP, FOREIGN, EXTREME_TIME, SETTINGS, MANY, MODEL_EXCHANGE, N_SCENARIOS
+} scenario;
 
 static const char *const scenario_names[] = {"sequence", "corrupt", "round_trip", "foreign", "extreme_time",
-                                             "settings", "many"};
+                                             "settings", "many", "model_exchange"};
 static unsigned max_instances = 100;
 
 static scenario pick_scenario(rng *r, unsigned long index)
 {
-    static const unsigned weights[N_SCENARIOS] = {30, 25, 12, 6, 10, 14, 3};
+    static const unsigned weights[N_SCENARIOS] = {30, 25, 12, 6, 10, 14, 3, 25};
     unsigned total = 0, i, x;
     if (only_scenario >= 0) return (scenario)only_scenario;
     if (index < N_SCENARIOS) return (scenario)index; /* each scenario once first */
@@ -1647,6 +2012,7 @@ static void run_case(worker *w, uint64_t seed, unsigned long index)
     case FOREIGN: scenario_foreign(&fc); break;
     case EXTREME_TIME: scenario_extreme_time(&fc); break;
     case SETTINGS: scenario_settings(&fc); break;
+    case MODEL_EXCHANGE: scenario_model_exchange(&fc); break;
     default: scenario_many(&fc, max_instances); break;
     }
     if (fc.abandon) {
@@ -1790,6 +2156,16 @@ static void read_variables(const char *path)
             M.default_step = strtod(line + strlen("default_step"), NULL);
         } else if (strcmp(key, "start_time") == 0) {
             M.start_time = strtod(line + strlen("start_time"), NULL);
+        } else if (strcmp(key, "model_exchange") == 0) {
+            M.nx = (size_t)strtoul(line + strlen("model_exchange"), NULL, 10);
+        } else if (strcmp(key, "state") == 0 || strcmp(key, "derivative") == 0) {
+            unsigned vr;
+            size_t j;
+            if (sscanf(line, "%*s %u", &vr) != 1) setup_error("bad line: %s", line);
+            for (j = 0; j < M.n && M.v[j].vr != vr; j++) continue;
+            if (j == M.n) setup_error("%s names value reference %u, which no variable line before it has", key, vr);
+            if (key[0] == 's') M.v[j].state = 1;
+            else M.v[j].derivative = 1;
         } else if (strcmp(key, "variable") == 0) {
             memset(&v, 0, sizeof v);
             if (sscanf(line, "variable %u %3s %31s %31s %31s %63s %63s %63s %95s", &v.vr, type, causality,
@@ -1823,7 +2199,7 @@ static void read_variables(const char *path)
     M.seed = M.solver = M.max_step = M.rtol = M.atol = -1;
     for (i = 0; i < M.n; i++) {
         const variable *v = &M.v[i];
-        if (v->type == 'R') M.reals[M.n_reals++] = v->vr;
+        if (v->type == 'R' && !v->derivative) M.reals[M.n_reals++] = v->vr; /* the values a state holds */
         if (v->type == 'R' && v->causality == OUTPUT) {
             M.output_exact[M.n_outputs] = v->exact;
             M.outputs[M.n_outputs++] = v->vr;

@@ -1,11 +1,13 @@
-/* Drives one vesselfmu FMU binary through the FMI 2.0 Co-Simulation API, for running under
- * AddressSanitizer, LeakSanitizer and UBSan (tests/fmi/test_sanitizers.py builds and runs it).
+/* Drives one vesselfmu FMU binary through the FMI 2.0 API (Co-Simulation, and Model Exchange where the
+ * model has it), for running under AddressSanitizer, LeakSanitizer and UBSan (tests/fmi/test_sanitizers.py
+ * builds and runs it).
  *
- *     fmi_sanitizer_driver <path-to-.so> <guid> <vr_fixed_parameter> <vr_input> <vr_state_output>
+ *     fmi_sanitizer_driver <path-to-.so> <guid> <vr_fixed_parameter> <vr_input> <vr_state_output> nx=<n>
  *
  * <vr_input> is a Real input, which the driver varies by schedule; an FMU without inputs (a
  * disturbance generator) is given seed=<vr> instead, its Integer seed parameter, and a schedule
- * then selects the seed.
+ * then selects the seed. <n> is the number of continuous states of Model Exchange, 0 for a model
+ * that is for co-simulation only.
  *
  * The binary is loaded with dlopen() and every function is reached through dlsym(), as an FMI
  * importer does. Every call's fmi2Status is checked; any unexpected result prints a message and
@@ -32,6 +34,7 @@ static fmi2_api F;
 static const char *guid;
 static fmi2ValueReference vr_param, vr_input, vr_output;
 static int has_input;              /* 0: vr_input is the seed parameter of an FMU without inputs */
+static size_t nx;                  /* continuous states of Model Exchange; 0: Co-Simulation only */
 static double input_base;  /* the input's start value, read from the FMU */
 static double param_value; /* the fixed parameter's start value, read from the FMU */
 
@@ -269,10 +272,13 @@ static void test_instantiate_refusals(void)
     CHECK(error_messages > mark && strstr(last_error, "fmi2Instantiate") != NULL,
           "fmi2Instantiate with a wrong GUID logs an error naming fmi2Instantiate");
 
-    mark = error_messages;
-    c = F.instantiate("model exchange", fmi2ModelExchange, guid, "", &callbacks, fmi2False, fmi2False);
-    CHECK(c == NULL, "fmi2Instantiate for Model Exchange returns NULL");
-    CHECK(error_messages > mark, "fmi2Instantiate for Model Exchange logs an error");
+    if (nx == 0) {
+        mark = error_messages;
+        c = F.instantiate("model exchange", fmi2ModelExchange, guid, "", &callbacks, fmi2False, fmi2False);
+        CHECK(c == NULL, "fmi2Instantiate for Model Exchange of a Co-Simulation-only FMU returns NULL");
+        CHECK(error_messages > mark && strstr(last_error, "fmi2Instantiate") != NULL,
+              "fmi2Instantiate for Model Exchange of a Co-Simulation-only FMU logs an error naming it");
+    }
 
     c = F.instantiate("no guid", fmi2CoSimulation, NULL, "", &callbacks, fmi2False, fmi2False);
     CHECK(c == NULL, "fmi2Instantiate with a NULL GUID returns NULL");
@@ -634,6 +640,172 @@ static void test_two_instances(const trajectory *first)
     free(bytes);
 }
 
+/* ---- Model Exchange: the driver is the solver (explicit Euler), FMI 2.0 section 3 ---- */
+
+#define ME_H 0.01
+#define ME_STEPS 300
+#define ME_SAVE_AT 150
+
+typedef struct {
+    double x[ME_STEPS]; /* the first continuous state after each Euler step */
+    double y[ME_STEPS]; /* the state output */
+    int events;         /* step events the FMU asked for */
+} me_trajectory;
+
+static fmi2Component instantiate_me(const char *name)
+{
+    fmi2Component c = F.instantiate(name, fmi2ModelExchange, guid, "", &callbacks, fmi2False, fmi2False);
+    if (!c) fail(__LINE__, "fmi2Instantiate(\"%s\", fmi2ModelExchange) returned NULL", name);
+    checks_passed++;
+    return c;
+}
+
+/* Event Mode: the event iteration, until the FMU needs no new discrete states; then Continuous-Time Mode. */
+static void event_iteration(fmi2Component c)
+{
+    fmi2EventInfo info;
+    int iterations = 0;
+    do {
+        EXPECT_OK(F.newDiscreteStates(c, &info));
+        CHECK(info.terminateSimulation == fmi2False && info.nominalsOfContinuousStatesChanged == fmi2False &&
+                  info.nextEventTimeDefined == fmi2False,
+              "fmi2NewDiscreteStates asks for no termination, new nominals or time event");
+        CHECK(++iterations < 100, "the event iteration ends");
+    } while (info.newDiscreteStatesNeeded);
+    EXPECT_OK(F.enterContinuousTimeMode(c));
+}
+
+static void bring_up_me(fmi2Component c)
+{
+    EXPECT_OK(F.setupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, STOP_TIME));
+    EXPECT_OK(F.enterInitializationMode(c));
+    EXPECT_OK(F.exitInitializationMode(c));
+    event_iteration(c);
+}
+
+/* One Euler step k from t = k ME_H: the derivatives (twice, bitwise the same), the new state (set and read
+ * back bitwise), the input of the schedule, and the step event the FMU may ask for. */
+static void me_step(fmi2Component c, int k, me_trajectory *t, double *x, double *dx, double *again)
+{
+    double u = input_at(0, k), y = NAN;
+    fmi2Boolean enter_event = fmi2False, terminate = fmi2True;
+    size_t i;
+    EXPECT_OK(F.setTime(c, (double)k * ME_H));
+    if (has_input) EXPECT_OK(F.setReal(c, &vr_input, 1, &u));
+    EXPECT_OK(F.getContinuousStates(c, x, nx));
+    EXPECT_OK(F.getDerivatives(c, dx, nx));
+    EXPECT_OK(F.getDerivatives(c, again, nx));
+    EXPECT_SAME(again, dx, nx, "fmi2GetDerivatives called twice at one state");
+    for (i = 0; i < nx; i++) x[i] += ME_H * dx[i];
+    EXPECT_OK(F.setTime(c, (double)(k + 1) * ME_H));
+    EXPECT_OK(F.setContinuousStates(c, x, nx));
+    EXPECT_OK(F.getContinuousStates(c, again, nx));
+    EXPECT_SAME(again, x, nx, "fmi2GetContinuousStates after fmi2SetContinuousStates");
+    EXPECT_OK(F.completedIntegratorStep(c, fmi2True, &enter_event, &terminate));
+    CHECK(terminate == fmi2False, "fmi2CompletedIntegratorStep asks for no termination");
+    if (enter_event) {
+        t->events++;
+        EXPECT_OK(F.enterEventMode(c));
+        event_iteration(c);
+        EXPECT_OK(F.getContinuousStates(c, x, nx));
+    }
+    EXPECT_OK(F.getReal(c, &vr_output, 1, &y));
+    CHECK(isfinite(y), "the state output is finite after an Euler step");
+    t->x[k] = x[0];
+    t->y[k] = y;
+}
+
+static void test_model_exchange(void)
+{
+    me_trajectory *run = (me_trajectory *)calloc(1, sizeof *run), *again = (me_trajectory *)calloc(1, sizeof *again);
+    double *x = (double *)calloc(nx + 1, sizeof(double)), *dx = (double *)calloc(nx + 1, sizeof(double));
+    double *work = (double *)calloc(nx + 1, sizeof(double)), nan_value = NAN;
+    fmi2FMUstate saved = NULL, copy = NULL, refused = NULL;
+    fmi2EventInfo info;
+    fmi2Boolean flag = fmi2False;
+    fmi2Component c, cs;
+    fmi2Byte *bytes;
+    size_t size = 0, i;
+    int k;
+    if (nx == 0) {
+        printf("sanitizer driver: Co-Simulation only, no Model Exchange to drive\n");
+        free(run), free(again), free(x), free(dx), free(work);
+        return;
+    }
+    CHECK(run && again && x && dx && work, "calloc");
+
+    section_name = "Model Exchange lifecycle";
+    c = instantiate_me("model exchange");
+    EXPECT_OK(F.getNominalsOfContinuousStates(c, work, nx));
+    for (i = 0; i < nx; i++) CHECK(work[i] == 1.0, "the nominal of every continuous state is 1");
+    bring_up_me(c);
+    EXPECT_OK(F.getEventIndicators(c, NULL, 0));
+    for (k = 0; k < ME_STEPS; k++) {
+        me_step(c, k, run, x, dx, work);
+        if (k + 1 == ME_SAVE_AT) EXPECT_OK(F.getFMUstate(c, &saved));
+    }
+    CHECK(memcmp(&run->y[0], &run->y[ME_STEPS - 1], sizeof(double)) != 0, "the state output moves");
+
+    section_name = "Model Exchange FMU state";
+    EXPECT_OK(F.setFMUstate(c, saved));
+    for (k = ME_SAVE_AT; k < ME_STEPS; k++) me_step(c, k, again, x, dx, work);
+    EXPECT_SAME(&again->x[ME_SAVE_AT], &run->x[ME_SAVE_AT], ME_STEPS - ME_SAVE_AT,
+                "continuation after fmi2SetFMUstate");
+    EXPECT_SAME(&again->y[ME_SAVE_AT], &run->y[ME_SAVE_AT], ME_STEPS - ME_SAVE_AT, "its output");
+    EXPECT_OK(F.serializedFMUstateSize(c, saved, &size));
+    bytes = (fmi2Byte *)malloc(size);
+    CHECK(bytes != NULL, "malloc");
+    EXPECT_OK(F.serializeFMUstate(c, saved, bytes, size));
+    EXPECT_OK(F.deSerializeFMUstate(c, bytes, size, &copy));
+    EXPECT_OK(F.setFMUstate(c, copy));
+    for (k = ME_SAVE_AT; k < ME_STEPS; k++) me_step(c, k, again, x, dx, work);
+    EXPECT_SAME(&again->y[ME_SAVE_AT], &run->y[ME_SAVE_AT], ME_STEPS - ME_SAVE_AT,
+                "continuation after a deserialized state");
+
+    section_name = "Model Exchange refusals";
+    /* A Co-Simulation instance refuses a Model Exchange state and the Model Exchange functions. */
+    cs = instantiate("co-simulation");
+    EXPECT_ERROR(F.deSerializeFMUstate(cs, bytes, size, &refused), "fmi2DeSerializeFMUstate");
+    EXPECT_OK(F.reset(cs));
+    EXPECT_ERROR(F.getDerivatives(cs, dx, nx), "fmi2GetDerivatives");
+    F.freeInstance(cs);
+    free(bytes);
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.getContinuousStates(c, x, nx - 1), "fmi2GetContinuousStates");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.getDerivatives(c, NULL, nx), "fmi2GetDerivatives");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.getEventIndicators(c, x, 1), "fmi2GetEventIndicators");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_OK(F.getContinuousStates(c, x, nx));
+    x[nx - 1] = nan_value;
+    EXPECT_ERROR(F.setContinuousStates(c, x, nx), "fmi2SetContinuousStates");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.doStep(c, 0.0, H, fmi2False), "fmi2DoStep");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.newDiscreteStates(c, &info), "fmi2NewDiscreteStates"); /* in Continuous-Time Mode */
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.getBooleanStatus(c, fmi2Terminated, &flag), "fmi2GetBooleanStatus");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_OK(F.getContinuousStates(c, x, nx));
+    EXPECT_OK(F.enterEventMode(c));
+    EXPECT_ERROR(F.setContinuousStates(c, x, nx), "fmi2SetContinuousStates"); /* in Event Mode */
+    EXPECT_OK(F.reset(c));
+    EXPECT_ERROR(F.completedIntegratorStep(c, fmi2True, &flag, &flag), "fmi2CompletedIntegratorStep");
+    EXPECT_OK(F.reset(c));
+
+    section_name = "Model Exchange after a reset";
+    bring_up_me(c);
+    for (k = 0; k < ME_SAVE_AT; k++) me_step(c, k, again, x, dx, work);
+    EXPECT_SAME(again->y, run->y, ME_SAVE_AT, "the run after fmi2Reset vs the first run");
+    EXPECT_OK(F.terminate(c));
+    EXPECT_OK(F.getDerivatives(c, dx, nx)); /* allowed after termination */
+    EXPECT_OK(F.freeFMUstate(c, &saved));
+    EXPECT_OK(F.freeFMUstate(c, &copy));
+    F.freeInstance(c);
+    free(run), free(again), free(x), free(dx), free(work);
+}
+
 static int parse_vr(const char *text, fmi2ValueReference *vr)
 {
     char *end;
@@ -648,13 +820,15 @@ int main(int argc, char **argv)
     void *library;
     trajectory *first;
 
+    fmi2ValueReference states = 0;
     has_input = argc > 4 && strncmp(argv[4], "seed=", 5) != 0;
-    if (argc != 6 || !parse_vr(argv[3], &vr_param) || !parse_vr(argv[4] + (has_input ? 0 : 5), &vr_input) ||
-        !parse_vr(argv[5], &vr_output)) {
-        fprintf(stderr, "usage: %s <path-to-.so> <guid> <vr_fixed_parameter> <vr_input>|seed=<vr> <vr_state_output>\n",
-                argc > 0 ? argv[0] : "fmi_sanitizer_driver");
+    if (argc != 7 || !parse_vr(argv[3], &vr_param) || !parse_vr(argv[4] + (has_input ? 0 : 5), &vr_input) ||
+        !parse_vr(argv[5], &vr_output) || strncmp(argv[6], "nx=", 3) != 0 || !parse_vr(argv[6] + 3, &states)) {
+        fprintf(stderr, "usage: %s <path-to-.so> <guid> <vr_fixed_parameter> <vr_input>|seed=<vr> <vr_state_output> "
+                "nx=<continuous states>\n", argc > 0 ? argv[0] : "fmi_sanitizer_driver");
         return 2;
     }
+    nx = states;
     guid = argv[2];
     library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!library) fail(__LINE__, "dlopen(%s): %s", argv[1], dlerror());
@@ -676,6 +850,7 @@ int main(int argc, char **argv)
     test_corrupted_serialization();
     test_null_arguments();
     test_two_instances(first);
+    test_model_exchange();
     free(first);
 
     /* The library stays loaded: LeakSanitizer runs at exit and symbolizes leaks only in modules

@@ -1,5 +1,5 @@
 """Conformance beyond `fmpy validate`, which reads only the XML: the archive's layout, a binary in the right format
-for every platform folder with exactly the FMI 2.0 Co-Simulation API exported, the causality, variability,
+for every platform folder with exactly the FMI 2.0 API exported, the causality, variability,
 initial and start attributes against the table of the FMI 2.0 standard, unique value references, and the
 fmi-cross-check layout that vesselfmu.cross_check generates for each FMU.
 
@@ -21,7 +21,7 @@ from conftest import MODELS, SPECS
 from fmpy.cross_check.validate_vendor_repo import validate_repo
 from fmpy.util import read_csv, read_ref_opt_file, validate_result
 from lxml import etree
-from test_fmu_package import fmi2_cosimulation_api
+from test_fmu_package import fmi2_api
 
 from vesselfmu import cross_check
 from vesselfmu.binary_formats import IMAGE_FILE_MACHINE_AMD64, FormatError, fat_slices, read_macho, read_pe
@@ -170,7 +170,7 @@ def test_every_platform_folder_has_a_binary_of_its_platform_exporting_exactly_th
         binaries = {n: z.read(n) for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/")}
     assert {n.split("/")[1] for n in binaries} == set(PLATFORMS)
     for name, data in binaries.items():
-        assert binary_exports(name.split("/")[1], data, tmp_path) == fmi2_cosimulation_api(), name
+        assert binary_exports(name.split("/")[1], data, tmp_path) == fmi2_api(), name
 
 
 @pytest.mark.parametrize("model", MODELS)

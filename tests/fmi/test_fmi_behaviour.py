@@ -530,9 +530,9 @@ def check_unsupported_calls_are_refused(fmus, name: str, *args) -> None:
 
 def check_no_execution_tool_is_needed(fmus) -> None:
     """The binary links only libc and libm and runs from the unzipped FMU alone."""
-    from test_fmu_package import test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api
+    from test_fmu_package import test_linux_binary_loads_and_exports_exactly_the_fmi2_api
 
-    test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api(fmus, "Ship3DOF")
+    test_linux_binary_loads_and_exports_exactly_the_fmi2_api(fmus, "Ship3DOF")
 
 
 def check_variable_communication_steps(fmus) -> None:

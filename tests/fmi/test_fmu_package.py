@@ -118,8 +118,11 @@ def test_packaged_files_are_what_the_variable_table_generates_now(fmus, model):
         assert (v.c_name if v.c_index else v.name) in docs
 
 
-def fmi2_cosimulation_api() -> set[str]:
-    return fmi2_function_names("Common Functions") | fmi2_function_names("Functions for FMI2 for Co-Simulation")
+def fmi2_api() -> set[str]:
+    """Every FMI 2.0 function: a binary holds Co-Simulation and Model Exchange (a model that moves by its exact flow
+    refuses to be instantiated for Model Exchange, but exports its functions as every FMI 2.0 binary does)."""
+    return (fmi2_function_names("Common Functions") | fmi2_function_names("Functions for FMI2 for Co-Simulation")
+            | fmi2_function_names("Functions for FMI2 for Model Exchange"))
 
 
 def _packaged(fmus, model: str, member: str) -> bytes:
@@ -129,7 +132,7 @@ def _packaged(fmus, model: str, member: str) -> bytes:
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api(fmus, model):
+def test_linux_binary_loads_and_exports_exactly_the_fmi2_api(fmus, model):
     directory, _ = unpack(fmus[model])
     binary = Path(directory) / "binaries" / "linux64" / f"{model}.so"
     library = ctypes.CDLL(str(binary))
@@ -137,7 +140,7 @@ def test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api(fmus, 
     assert library.fmi2GetVersion() == b"2.0"
     symbols = subprocess.run(["nm", "-D", "--defined-only", str(binary)], capture_output=True, text=True,
                              check=True).stdout.split()[2::3]
-    assert set(symbols) == fmi2_cosimulation_api()
+    assert set(symbols) == fmi2_api()
     needed = re.findall(r"\(NEEDED\).*\[(.*)\]", subprocess.run(["readelf", "-d", str(binary)], capture_output=True,
                                                                  text=True, check=True).stdout)
     assert set(needed) <= {"libc.so.6", "libm.so.6"}
@@ -146,18 +149,18 @@ def test_linux_binary_loads_and_exports_exactly_the_fmi2_cosimulation_api(fmus, 
 @pytest.mark.external
 @pytest.mark.fmu_builds("every platform")
 @pytest.mark.parametrize("model", MODELS)
-def test_windows_dll_exports_exactly_the_fmi2_cosimulation_api(fmus, model):
+def test_windows_dll_exports_exactly_the_fmi2_api(fmus, model):
     dll = read_pe(_packaged(fmus, model, f"binaries/win64/{model}.dll"))
     assert dll.machine == IMAGE_FILE_MACHINE_AMD64 and dll.is_dll
-    assert set(dll.exports) == fmi2_cosimulation_api()
+    assert set(dll.exports) == fmi2_api()
 
 
 @pytest.mark.external
 @pytest.mark.fmu_builds("every platform")
 @pytest.mark.parametrize("model", MODELS)
-def test_macos_dylib_exports_exactly_the_fmi2_cosimulation_api_in_both_slices(fmus, model):
+def test_macos_dylib_exports_exactly_the_fmi2_api_in_both_slices(fmus, model):
     data = _packaged(fmus, model, f"binaries/darwin64/{model}.dylib")
-    expected = {"_" + name for name in fmi2_cosimulation_api()}  # Mach-O C names carry a leading underscore
+    expected = {"_" + name for name in fmi2_api()}  # Mach-O C names carry a leading underscore
     slices = fat_slices(data)
     assert [s.architecture for s in slices] == ["x86_64", "arm64"]
     for s in slices:

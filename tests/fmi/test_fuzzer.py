@@ -3,7 +3,9 @@
 The fuzzer dlopen()s build/sanitize/<Model>.so (AddressSanitizer, LeakSanitizer, UBSan) and runs it, in
 two threads with their own instances, through random legal and illegal call sequences, bad values,
 corrupted serialized states whose checksum it recomputes, FMU states handed to the wrong instance,
-extreme start times and step sizes, solver settings far from their defaults, and many instances at once.
+extreme start times and step sizes, solver settings far from their defaults, many instances at once, and
+Model Exchange's state machine stepped by an Euler solver of its own (states of the wrong length or not
+finite, times, step events, FMU states; derivatives repeatable, states that round-trip).
 Its oracles: no sanitizer report, crash or hang; no call takes more than a second of CPU time; a call
 the standard forbids returns fmi2Error, and every fmi2Error logs a line that names the function; no
 call that returns fmi2OK leaves NaN or Inf in an output; what the layer serialized it deserializes and
@@ -71,6 +73,10 @@ def write_variables(md: ModelDescription, path: Path) -> Path:
         start = float(v.start) if v.start is not None else 0.0
         lines.append(f"variable {v.valueReference} {kind} {v.causality} {v.variability} {v.initial or 'none'} "
                      f"{_bound(v.min, '-inf')} {_bound(v.max, 'inf')} {start!r} {v.name}")
+    derivatives = [unknown.variable for unknown in md.derivatives] if md.modelExchange else []
+    lines.append(f"model_exchange {len(derivatives)}")
+    lines += [f"state {d.derivative.valueReference}" for d in derivatives]
+    lines += [f"derivative {d.valueReference}" for d in derivatives]
     path.write_text("\n".join(lines) + "\n")
     return path
 

@@ -1,7 +1,9 @@
 """Runs every FMU binary, built with AddressSanitizer + UBSan, through tests/c/fmi_sanitizer_driver.c.
 
 The driver dlopen()s build/sanitize/<Model>.so and drives it through the FMI 2.0 API: the normal
-lifecycle with FMU-state save/restore and (de)serialization, the refused calls (wrong GUID, calls in
+lifecycle with FMU-state save/restore and (de)serialization, Model Exchange (where the model has it) with
+an Euler solver of the driver's own (repeatable derivatives, states that round-trip, step events, FMU
+states, the calls Model Exchange refuses), the refused calls (wrong GUID, calls in
 the wrong state, bad step sizes, NaN inputs, corrupted serialized states, NULL arrays), fmi2Reset
 and two instances at once. A run passes when the driver exits 0 and no sanitizer reported anything.
 
@@ -74,7 +76,7 @@ def test_fmu_under_sanitizers(driver: Path, model: str) -> None:
     md = fmpy.read_model_description(str(STAGE_DIR / model / "modelDescription.xml"))
     args = _driver_arguments(md)
     command = [str(driver), str(binary), args.guid, str(args.vr_fixed_parameter), str(args.vr_input),
-               str(args.vr_state_output)]
+               str(args.vr_state_output), f"nx={md.numberOfContinuousStates if md.modelExchange else 0}"]
     result = subprocess.run(command, capture_output=True, text=True, env=sanitizer_env(), timeout=RUN_TIMEOUT)
     # The FMU's expected error log lines go to stderr too; show the end of it on failure.
     report = f"{' '.join(command)}\nexit code {result.returncode}\nstdout:\n{result.stdout}\n" \

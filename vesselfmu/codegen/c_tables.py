@@ -182,12 +182,24 @@ def table_source(spec: ModelSpec) -> str:
                    "continuous": "FMU_CONTINUOUS"}
     initial = {None: "FMU_INITIAL_NONE", "exact": "FMU_INITIAL_EXACT", "calculated": "FMU_INITIAL_CALCULATED"}
     types = {"Real": "FMU_REAL", "Integer": "FMU_INTEGER", "Boolean": "FMU_BOOLEAN"}
+    causality["local"] = "FMU_LOCAL"
+    # Model Exchange's variables: every continuous state reads and writes its slot of the state vector (an internal
+    # state too, whether a local of its own or the output of its name that shows it); a derivative is computed
+    # when read.
+    state_index = {v.name: i for i, v in enumerate(spec.continuous_states())}
+    derivative_index = {v.name: i for i, v in enumerate(spec.derivatives())}
+    every = sorted([*spec.variables, *spec.local_variables], key=lambda v: v.value_reference)
     rows = []
-    for v in sorted(spec.variables, key=lambda v: v.value_reference):
-        member = members[(v.role, v.c_name)]
+    for v in every:
+        if v.role in ("internal", "output") and v.name in state_index:
+            where = f"FMU_SECTION_STATES, {state_index[v.name]} * sizeof(double)"
+        elif v.role == "derivative":
+            where = f"FMU_SECTION_DERIVATIVES, {derivative_index[v.name]} * sizeof(double)"
+        else:
+            where = f"{v.c_section}, {_offset(spec, v, members[(v.role, v.c_name)])}"
         rows.append(
             f'    {{"{v.name}", {v.value_reference}, {types[v.type]}, {causality[v.causality]}, '
-            f"{variability[v.variability]}, {initial[v.initial]}, {v.c_section}, {_offset(spec, v, member)}, "
+            f"{variability[v.variability]}, {initial[v.initial]}, {where}, "
             f"{_c_double(v.start, '0.0')}, {_c_double(v.min, '-HUGE_VAL')}, {_c_double(v.max, 'HUGE_VAL')}, "
             f"{1 if v.positive else 0}}},")
     sizes = {
@@ -201,9 +213,9 @@ def table_source(spec: ModelSpec) -> str:
         _HEADER_NOTE.format(ident), "#include <math.h>", "#include <stddef.h>", "",
         f'#include "{ident}_variables.h"', "",
         "/* Sorted by value reference: the layer finds a variable by binary search. */",
-        f"static const fmu_variable variable_table[{len(spec.variables)}] = {{",
+        f"static const fmu_variable variable_table[{len(every)}] = {{",
         *rows, "};", "",
         "const fmu_model fmu_model_definition = {",
-        f'    "{ident}", {ident}_INSTANTIATION_TOKEN, variable_table, {len(spec.variables)}, {ident}_N_STATES,',
+        f'    "{ident}", {ident}_INSTANTIATION_TOKEN, variable_table, {len(every)}, {ident}_N_STATES,',
         "    {" + ",\n     ".join(f"[{k}] = {v}" for k, v in sizes.items()) + "},",
         "    &model_hooks};", ""])
