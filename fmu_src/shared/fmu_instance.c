@@ -725,11 +725,13 @@ fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type typ
     fmu_status status;
     REQUIRE_ARRAY(vr, nvr, function);
     REQUIRE_ARRAY(values, nvr, function);
+    /* The references first: a call that names no variable of its type is an error whatever the state. */
+    for (i = 0; i < nvr; i++)
+        if (!lookup(inst, function, vr[i], type)) return FMU_ERROR;
     if ((status = bring_up_to_date(inst, function)) != FMU_OK) return status;
     for (i = 0; i < nvr; i++) {
-        const fmu_variable *var = lookup(inst, function, vr[i], type);
+        const fmu_variable *var = find_variable(inst, vr[i]);
         const void *p;
-        if (!var) return FMU_ERROR;
         if (var->section == FMU_SECTION_DERIVATIVES) {
             /* computed once for all the derivatives a call reads */
             if (!derivatives_known &&
