@@ -195,9 +195,10 @@ static double *plain_location(plain_model *pm, const fmu_variable *var)
     return (double *)(void *)((unsigned char *)pm->section[var->section] + var->offset);
 }
 
-static int plain_rhs(void *context, const double *x, double *x_dot)
+static int plain_rhs(void *context, double t, const double *x, double *x_dot)
 {
     plain_model *pm = (plain_model *)context;
+    (void)t; /* the inputs are held over the step */
     return model_hooks.derivatives(pm->section[FMU_SECTION_PARAMETERS], pm->derived, pm->section[FMU_SECTION_INPUTS],
                                    x, x_dot, &pm->diagnostics);
 }
@@ -263,7 +264,8 @@ static void plain_step(plain_model *pm, const double *inputs, double *out)
                        pm->diagnostics.failed))
         die("plain loop: advance failed");
     for (k = 0; k < pm->n_substeps; k++) {
-        if (rk4_step(plain_rhs, pm, pm->n_states, pm->dt, pm->states, pm->work) != 0 || pm->diagnostics.failed)
+        if (rk4_step(plain_rhs, pm, pm->n_states, (double)k * pm->dt, pm->dt, pm->states, pm->work) != 0 ||
+            pm->diagnostics.failed)
             die("plain loop: the derivatives failed");
         if (m->project)
             m->project(pm->section[FMU_SECTION_PARAMETERS], pm->derived, pm->section[FMU_SECTION_INPUTS], pm->states);

@@ -275,7 +275,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
                                      size, FMUstate));
 }
 
-/* ---- capabilities this FMU does not declare: refused, as the standard asks ---- */
+/* ---- derivatives: of first order for inputs and outputs, none directional ---- */
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
@@ -287,23 +287,24 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
                                "not provided (providesDirectionalDerivative=\"false\")"));
 }
 
+/* First-order hold of the inputs over the next step (canInterpolateInputs="true"); the outputs that are
+ * states give their first derivative (maxOutputDerivativeOrder="1"). A model that moves by its exact flow
+ * refuses both. */
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2SetRealInputDerivatives", FMU_ANY_PHASE);
-    (void)vr; (void)nvr; (void)order; (void)value;
-    return status_of(fmu_error(&inst->core, "fmi2SetRealInputDerivatives",
-                               "not supported (canInterpolateInputs=\"false\")"));
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2SetRealInputDerivatives", FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP);
+    return status_of(fmu_set_input_derivatives(&inst->core, "fmi2SetRealInputDerivatives", vr, nvr, order, value));
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetRealOutputDerivatives", FMU_ANY_PHASE);
-    (void)vr; (void)nvr; (void)order; (void)value;
-    return status_of(fmu_error(&inst->core, "fmi2GetRealOutputDerivatives",
-                               "not supported (maxOutputDerivativeOrder=\"0\")"));
+    ENTER_FOR(FMU_CO_SIMULATION, c, "fmi2GetRealOutputDerivatives", AFTER_INSTANTIATION);
+    return status_of(fmu_get_output_derivatives(&inst->core, "fmi2GetRealOutputDerivatives", vr, nvr, order, value));
 }
+
+/* ---- capabilities this FMU does not declare: refused, as the standard asks ---- */
 
 fmi2Status fmi2CancelStep(fmi2Component c)
 {

@@ -4,6 +4,10 @@
 #include "dopri5.h"
 
 /* Dormand and Prince (1980), the coefficients of the 5(4) pair with local extrapolation. */
+static const double C2 = 1.0 / 5.0; /* the stages' times, t + C h */
+static const double C3 = 3.0 / 10.0;
+static const double C4 = 4.0 / 5.0;
+static const double C5 = 8.0 / 9.0;
 static const double A21 = 1.0 / 5.0;
 static const double A31 = 3.0 / 40.0;
 static const double A32 = 9.0 / 40.0;
@@ -43,7 +47,7 @@ int dopri5_integrate(rk4_rhs rhs, ode_post_step post, void *context, size_t n, d
 
     if (step > h_max) step = h_max;
     while (t < t1) {
-        double err = 0.0, factor, tried;
+        double err = 0.0, factor, tried, t_end;
         int last = 0;
         if (++steps > max_steps) return DOPRI5_TOO_MANY_STEPS;
         tried = step;
@@ -51,21 +55,22 @@ int dopri5_integrate(rk4_rhs rhs, ode_post_step post, void *context, size_t n, d
             step = t1 - t; /* the last step lands on t1 exactly */
             last = 1;
         }
-        if ((status = rhs(context, x, k1)) != 0) return status;
+        t_end = last ? t1 : t + step;
+        if ((status = rhs(context, t, x, k1)) != 0) return status;
         for (i = 0; i < n; i++) xs[i] = x[i] + step * A21 * k1[i];
-        if ((status = rhs(context, xs, k2)) != 0) return status;
+        if ((status = rhs(context, t + C2 * step, xs, k2)) != 0) return status;
         for (i = 0; i < n; i++) xs[i] = x[i] + step * (A31 * k1[i] + A32 * k2[i]);
-        if ((status = rhs(context, xs, k3)) != 0) return status;
+        if ((status = rhs(context, t + C3 * step, xs, k3)) != 0) return status;
         for (i = 0; i < n; i++) xs[i] = x[i] + step * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        if ((status = rhs(context, xs, k4)) != 0) return status;
+        if ((status = rhs(context, t + C4 * step, xs, k4)) != 0) return status;
         for (i = 0; i < n; i++) xs[i] = x[i] + step * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        if ((status = rhs(context, xs, k5)) != 0) return status;
+        if ((status = rhs(context, t + C5 * step, xs, k5)) != 0) return status;
         for (i = 0; i < n; i++)
             xs[i] = x[i] + step * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        if ((status = rhs(context, xs, k6)) != 0) return status;
+        if ((status = rhs(context, t_end, xs, k6)) != 0) return status;
         for (i = 0; i < n; i++)
             x_new[i] = x[i] + step * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
-        if ((status = rhs(context, x_new, k7)) != 0) return status;
+        if ((status = rhs(context, t_end, x_new, k7)) != 0) return status;
         for (i = 0; i < n; i++) {
             const double e = step * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             const double scale = atol + rtol * fmax(fabs(x[i]), fabs(x_new[i]));
@@ -77,8 +82,8 @@ int dopri5_integrate(rk4_rhs rhs, ode_post_step post, void *context, size_t n, d
         factor = factor < 0.2 ? 0.2 : factor > 5.0 ? 5.0 : factor;
         if (err <= 1.0) {
             memcpy(x, x_new, n * sizeof(double));
-            if (post) post(context, x);
-            t = last ? t1 : t + step;
+            if (post) post(context, t_end, x);
+            t = t_end;
             /* a step cut short to land on t1 says little about the step that would have fitted */
             step = last ? fmax(tried, step * factor) : step * factor;
         } else {

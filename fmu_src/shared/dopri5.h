@@ -15,8 +15,8 @@ enum { DOPRI5_STEP_TOO_SMALL = -1, DOPRI5_TOO_MANY_STEPS = -2 };
 /* The scratch dopri5_integrate needs: this many vectors of n doubles. */
 #define DOPRI5_WORK_VECTORS 9u
 
-/* Called after every accepted step: a model may project its state (normalise a quaternion). */
-typedef void (*ode_post_step)(void *context, double *x);
+/* Called after every accepted step, at its end t: a model may project its state (normalise a quaternion). */
+typedef void (*ode_post_step)(void *context, double t, double *x);
 
 /* Integrates x from t0 to exactly t1. *h is the step to try first (<= 0: choose one) and, on
  * return, the step proposed for the next call; no step is longer than h_max. The local error of

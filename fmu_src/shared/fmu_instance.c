@@ -43,8 +43,8 @@ typedef struct {
 } clock_header;
 
 /* Scratch, in units of the state size: the integrator's vectors (9 for Dormand-Prince, 5 for RK4),
- * then a copy of the state taken before each step, then room for one output section (scratch_outputs)
- * and for the derivatives of the state (scratch_derivatives). */
+ * then a copy of the state taken before each step, then room for one output section (scratch_outputs),
+ * for the derivatives of the state (scratch_derivatives) and for two input sections (scratch_inputs). */
 #define WORK_SAVED DOPRI5_WORK_VECTORS
 #define WORK_OUTPUTS (WORK_SAVED + 1u)
 
@@ -311,6 +311,8 @@ static void layout(fmu_instance *inst)
         inst->section_offset[s] = offset;
         offset = ALIGN_UP(offset + inst->model->section_size[s]);
     }
+    inst->slopes_offset = offset;
+    offset = ALIGN_UP(offset + inst->model->section_size[FMU_SECTION_INPUTS]);
     inst->derived_offset = offset;
     inst->block_size = ALIGN_UP(offset + inst->model->hooks->derived_size);
 }
@@ -579,6 +581,15 @@ static int block_unreachable(fmu_instance *inst, const char *function, unsigned 
                   var->name, value_in(inst, block, var));
         return 1;
     }
+    for (i = 0; i < inst->n_real_inputs; i++) {
+        double slope;
+        memcpy(&slope, block + inst->slopes_offset + inst->real_inputs[i]->offset, sizeof slope);
+        if (!isfinite(slope) || (slope != 0.0 && !inst->model->hooks->derivatives)) {
+            fmu_error(inst, function, "the serialized state holds the derivative %g of input %s, which the FMU never "
+                      "takes", slope, inst->real_inputs[i]->name);
+            return 1;
+        }
+    }
     if (!clock.initialized) return 0;
     if ((i = first_non_finite_state(inst, block)) < inst->model->n_states) {
         fmu_error(inst, function, "the serialized state holds the state %s (x[%lu]) = %g; every step keeps it finite",
@@ -614,20 +625,25 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
     layout(inst);
     name_length = strlen(name) + 1;
     work_doubles = WORK_OUTPUTS * model->n_states + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1 +
-                   model->n_states;
+                   model->n_states + 2 * (model->section_size[FMU_SECTION_INPUTS] / sizeof(double) + 1);
     inst->name = (char *)host->allocate(inst, name_length, 1);
     inst->block = (unsigned char *)host->allocate(inst, inst->block_size, 1);
     inst->instantiated_block = (unsigned char *)host->allocate(inst, inst->block_size, 1);
     inst->work = (double *)host->allocate(inst, work_doubles, sizeof(double));
     inst->real_outputs = (const fmu_variable **)host->allocate(inst, model->n_variables + 1, sizeof(void *));
-    if (!inst->name || !inst->block || !inst->instantiated_block || !inst->work || !inst->real_outputs) return -1;
+    inst->real_inputs = (const fmu_variable **)host->allocate(inst, model->n_variables + 1, sizeof(void *));
+    if (!inst->name || !inst->block || !inst->instantiated_block || !inst->work || !inst->real_outputs ||
+        !inst->real_inputs)
+        return -1;
     memcpy(inst->name, name, name_length);
     inst->scratch_outputs = inst->work + WORK_OUTPUTS * model->n_states; /* clear of the integrators, saved state */
     inst->scratch_derivatives = inst->scratch_outputs + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1;
+    inst->scratch_inputs = inst->scratch_derivatives + model->n_states;
     for (i = 0; i < model->n_variables; i++) {
         const fmu_variable *var = &model->variables[i];
         if (var->type == FMU_REAL && var->section == FMU_SECTION_OUTPUTS)
             inst->real_outputs[inst->n_real_outputs++] = var;
+        if (var->type == FMU_REAL && var->section == FMU_SECTION_INPUTS) inst->real_inputs[inst->n_real_inputs++] = var;
     }
     memset(inst->block, 0, inst->block_size);
     clock_of(inst)->phase = FMU_INSTANTIATED;
@@ -646,6 +662,7 @@ void fmu_instance_release(fmu_instance *inst)
     if (inst->instantiated_block) inst->host->release(inst, inst->instantiated_block);
     if (inst->work) inst->host->release(inst, inst->work);
     if (inst->real_outputs) inst->host->release(inst, (void *)inst->real_outputs);
+    if (inst->real_inputs) inst->host->release(inst, (void *)inst->real_inputs);
 }
 
 fmu_status fmu_setup_experiment(fmu_instance *inst, const char *function, int tolerance_defined, double tolerance,
@@ -874,7 +891,8 @@ fmu_status fmu_free_state(fmu_instance *inst, const char *function, void **state
  *   magic[16] | format version u32 | byte-order mark u32 | token[64] | block size u64 | block | FNV-1a u64
  * The block holds no pointer, so it means the same in any process running this FMU's binary. */
 #define SERIAL_MAGIC "vesselfmu-state"
-#define SERIAL_VERSION 2u /* 2: the clock says whether initialization has ended */
+#define SERIAL_VERSION 3u /* 2: the clock says whether initialization has ended; 3: the master's tolerance, the
+                           * inputs' derivatives */
 #define SERIAL_BYTE_ORDER 0x01020304u
 #define SERIAL_TOKEN_SIZE 64u
 #define SERIAL_HEADER_SIZE (16u + 4u + 4u + SERIAL_TOKEN_SIZE + 8u)
@@ -968,23 +986,61 @@ fmu_status fmu_deserialize(fmu_instance *inst, const char *function, const unsig
 typedef struct {
     fmu_instance *inst;
     fmu_diagnostics *diagnostics;
+    double t0;       /* the start of the step */
+    int interpolate; /* some input has a derivative over this step */
 } rhs_context;
 
-static int model_rhs(void *context, const double *x, double *x_dot)
+static double *slopes(const fmu_instance *inst) { return (double *)(void *)(inst->block + inst->slopes_offset); }
+
+static double slope_of(const fmu_instance *inst, const fmu_variable *var)
+{
+    return *(const double *)(const void *)((const unsigned char *)slopes(inst) + var->offset);
+}
+
+static int any_slope(const fmu_instance *inst)
+{
+    size_t i;
+    for (i = 0; i < inst->n_real_inputs; i++)
+        if (slope_of(inst, inst->real_inputs[i]) != 0.0) return 1;
+    return 0;
+}
+
+/* The inputs at time t of the step: each Real input on the line of its value and derivative, inside its
+ * bounds; the inputs as held when no input has a derivative, so that a step without them computes as the
+ * layer always did, bit for bit. */
+static const void *inputs_at(const rhs_context *ctx, double t)
+{
+    const fmu_instance *inst = ctx->inst;
+    const unsigned char *held = (const unsigned char *)section(inst, FMU_SECTION_INPUTS);
+    unsigned char *now = (unsigned char *)inst->scratch_inputs;
+    size_t i;
+    if (!ctx->interpolate) return held;
+    memcpy(now, held, inst->model->section_size[FMU_SECTION_INPUTS]);
+    for (i = 0; i < inst->n_real_inputs; i++) {
+        const fmu_variable *var = inst->real_inputs[i];
+        const double slope = slope_of(inst, var);
+        if (slope != 0.0) {
+            const double u = *(const double *)(const void *)(held + var->offset) + slope * (t - ctx->t0);
+            *(double *)(void *)(now + var->offset) = u < var->min ? var->min : u > var->max ? var->max : u;
+        }
+    }
+    return now;
+}
+
+static int model_rhs(void *context, double t, const double *x, double *x_dot)
 {
     rhs_context *ctx = (rhs_context *)context;
     const fmu_instance *inst = ctx->inst;
-    return inst->model->hooks->derivatives(section(inst, FMU_SECTION_PARAMETERS), derived(inst),
-                                           section(inst, FMU_SECTION_INPUTS), x, x_dot, ctx->diagnostics);
+    return inst->model->hooks->derivatives(section(inst, FMU_SECTION_PARAMETERS), derived(inst), inputs_at(ctx, t),
+                                           x, x_dot, ctx->diagnostics);
 }
 
-static void model_post_step(void *context, double *x)
+static void model_post_step(void *context, double t, double *x)
 {
     rhs_context *ctx = (rhs_context *)context;
     const fmu_instance *inst = ctx->inst;
     if (inst->model->hooks->project)
-        inst->model->hooks->project(section(inst, FMU_SECTION_PARAMETERS), derived(inst),
-                                    section(inst, FMU_SECTION_INPUTS), x);
+        inst->model->hooks->project(section(inst, FMU_SECTION_PARAMETERS), derived(inst), inputs_at(ctx, t), x);
 }
 
 static int all_finite(const double *x, size_t n)
@@ -1040,10 +1096,11 @@ static int integrate(fmu_instance *inst, rhs_context *ctx, const char *function,
     } else {
         /* Equal substeps no longer than max_step, so that the step ends exactly at t + h. */
         const size_t n = needed < 1.0 ? 1u : (size_t)needed;
+        const double dt = h / (double)n;
         size_t k;
         for (k = 0, status = 0; k < n && status == 0 && !ctx->diagnostics->failed; k++) {
-            status = rk4_step(model_rhs, ctx, inst->model->n_states, h / (double)n, x, work);
-            if (status == 0) model_post_step(ctx, x);
+            status = rk4_step(model_rhs, ctx, inst->model->n_states, t + (double)k * dt, dt, x, work);
+            if (status == 0) model_post_step(ctx, k + 1 == n ? t + h : t + (double)(k + 1) * dt, x);
             if (status == 0 && !all_finite(x, inst->model->n_states)) status = 1;
         }
     }
@@ -1102,11 +1159,27 @@ fmu_status fmu_do_step(fmu_instance *inst, const char *function, double t, doubl
     clear(&diagnostics);
     ctx.inst = inst;
     ctx.diagnostics = &diagnostics;
+    ctx.t0 = t;
+    ctx.interpolate = any_slope(inst);
     if (integrate(inst, &ctx, function, t, h)) {
         memcpy(x, x_saved, n_live * sizeof(double));
         return FMU_ERROR;
     }
-    if (refresh_outputs(inst, function, FMU_ERROR) != FMU_OK) {
+    if (ctx.interpolate) {
+        /* The inputs end where their lines reached, the derivatives are spent; both as before on failure. */
+        const size_t size = m->section_size[FMU_SECTION_INPUTS];
+        unsigned char *held = (unsigned char *)section(inst, FMU_SECTION_INPUTS);
+        unsigned char *kept = (unsigned char *)inst->scratch_inputs + size + sizeof(double);
+        const void *at_end = inputs_at(&ctx, end_time);
+        memcpy(kept, held, size);
+        memcpy(held, at_end, size);
+        if (refresh_outputs(inst, function, FMU_ERROR) != FMU_OK) {
+            memcpy(held, kept, size);
+            memcpy(x, x_saved, n_live * sizeof(double));
+            return FMU_ERROR;
+        }
+        memset(slopes(inst), 0, size);
+    } else if (refresh_outputs(inst, function, FMU_ERROR) != FMU_OK) {
         memcpy(x, x_saved, n_live * sizeof(double));
         return FMU_ERROR;
     }
@@ -1288,6 +1361,71 @@ fmu_status fmu_update_discrete_states(fmu_instance *inst, const char *function, 
      * two waypoints at once); one it moved by rounding only is where it belongs. */
     *more_needed = moved_beyond_tolerance(inst, before, x);
     if (*values_changed) inst->outputs_stale = 1;
+    return FMU_OK;
+}
+
+
+/* What both calls of input and output derivatives need: a model a solver integrates (a generator moves by
+ * its exact flow under inputs held over a step, as its `capability` flag says), and the arrays nvr counts. */
+static fmu_status derivative_arguments(fmu_instance *inst, const char *function, const char *capability,
+                                       const unsigned vr[], size_t nvr, const int order[], const double values[])
+{
+    if (!inst->model->hooks->derivatives)
+        return fmu_error(inst, function, "not supported: %s moves by its exact flow under inputs held over a step "
+                         "(%s)", inst->model->model_identifier, capability);
+    REQUIRE_ARRAY(vr, nvr, function);
+    REQUIRE_ARRAY(order, nvr, function);
+    REQUIRE_ARRAY(values, nvr, function);
+    return FMU_OK;
+}
+
+fmu_status fmu_set_input_derivatives(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
+                                     const int order[], const double values[])
+{
+    size_t i;
+    if (derivative_arguments(inst, function, "canInterpolateInputs=\"false\"", vr, nvr, order, values) != FMU_OK)
+        return FMU_ERROR;
+    /* All are checked before any is taken, so that a refused call changes nothing. */
+    for (i = 0; i < nvr; i++) {
+        const fmu_variable *var = lookup(inst, function, vr[i], FMU_REAL);
+        if (!var) return FMU_ERROR;
+        if (var->causality != FMU_INPUT)
+            return fmu_error(inst, function, "%s %s is not an input: only inputs have derivatives to set",
+                             causality_name(var->causality), var->name);
+        if (order[i] != 1)
+            return fmu_error(inst, function, "order %d of the derivative of input %s: the FMU holds its inputs to "
+                             "first order, so only order 1 is taken", order[i], var->name);
+        if (!isfinite(values[i]))
+            return fmu_error(inst, function, "the derivative of input %s = %g is not finite", var->name, values[i]);
+    }
+    for (i = 0; i < nvr; i++) {
+        const fmu_variable *var = find_variable(inst, vr[i]);
+        *(double *)(void *)((unsigned char *)slopes(inst) + var->offset) = values[i];
+    }
+    return FMU_OK;
+}
+
+fmu_status fmu_get_output_derivatives(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
+                                      const int order[], double values[])
+{
+    size_t i;
+    fmu_status status;
+    if (derivative_arguments(inst, function, "maxOutputDerivativeOrder=\"0\"", vr, nvr, order, values) != FMU_OK)
+        return FMU_ERROR;
+    for (i = 0; i < nvr; i++) {
+        const fmu_variable *var = lookup(inst, function, vr[i], FMU_REAL);
+        if (!var) return FMU_ERROR;
+        if (var->causality != FMU_OUTPUT || var->section != FMU_SECTION_STATES)
+            return fmu_error(inst, function, "%s %s is not a state: only the outputs that are states have a "
+                             "derivative (maxOutputDerivativeOrder=\"1\")", causality_name(var->causality), var->name);
+        if (order[i] != 1)
+            return fmu_error(inst, function, "order %d of the derivative of output %s: only order 1 is given "
+                             "(maxOutputDerivativeOrder=\"1\")", order[i], var->name);
+    }
+    if (nvr == 0) return FMU_OK;
+    if ((status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK) return status;
+    for (i = 0; i < nvr; i++)
+        values[i] = inst->scratch_derivatives[find_variable(inst, vr[i])->offset / sizeof(double)];
     return FMU_OK;
 }
 

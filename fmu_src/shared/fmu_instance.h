@@ -69,6 +69,7 @@ struct fmu_instance {
     char *name;
     unsigned log_categories;
     size_t section_offset[FMU_SECTION_COUNT];
+    size_t slopes_offset;  /* the inputs' derivatives for the next step: doubles laid out as the inputs */
     size_t derived_offset;
     size_t block_size;
     unsigned char *block;              /* everything that Reset, Get/SetFMUstate and serialization cover */
@@ -76,10 +77,13 @@ struct fmu_instance {
     double *work;                      /* integrator and output scratch, allocated once */
     double *scratch_outputs;           /* parts of `work`: an output section computed before it is taken */
     double *scratch_derivatives;       /* the derivatives of the states, n_states */
+    double *scratch_inputs;            /* two input sections: the inputs at a time of a step, and a copy */
     /* The variables a step computes, listed once so that a step's cost does not grow with the
      * parameters a model has (Vessel6DOF has 234 matrix and table elements). */
     const fmu_variable **real_outputs;
     size_t n_real_outputs;
+    const fmu_variable **real_inputs; /* the inputs that may have derivatives */
+    size_t n_real_inputs;
     int outputs_stale; /* Model Exchange: a state or an input has changed since the outputs were computed */
 };
 
@@ -152,6 +156,17 @@ fmu_status fmu_refuse_type(fmu_instance *inst, const char *function, const char 
                            size_t nvr, const void *values);
 
 /* ---- Co-Simulation ---- */
+
+/* First-order hold (FMI 2.0 canInterpolateInputs): the first derivative of Real inputs at the start of the
+ * next step, over which each input then follows u + du/dt (t - t_start) inside its bounds. order[i] must
+ * be 1. At the end of that step the inputs hold the values their lines reached and the derivatives are 0
+ * again: a derivative applies to the one step that follows it. */
+fmu_status fmu_set_input_derivatives(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
+                                     const int order[], const double values[]);
+/* The first derivative of outputs that are states: the state's derivative at the current state and inputs.
+ * order[i] must be 1; an output that is not a state has none. */
+fmu_status fmu_get_output_derivatives(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
+                                      const int order[], double values[]);
 
 /* One communication step from t to t + h, by the model's exact flow or by the solver its settings choose. */
 fmu_status fmu_do_step(fmu_instance *inst, const char *function, double t, double h);

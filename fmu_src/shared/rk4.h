@@ -8,11 +8,12 @@
 #pragma GCC visibility push(hidden)
 #endif
 
-/* Returns 0 on success; a non-zero return of `rhs` aborts the step with that value. */
-typedef int (*rk4_rhs)(void *context, const double *x, double *x_dot);
+/* x_dot = f(t, x): the time lets the inputs vary over a step (first-order hold). Returns 0 on success; a
+ * non-zero return of `rhs` aborts the step with that value. */
+typedef int (*rk4_rhs)(void *context, double t, const double *x, double *x_dot);
 
-/* Advances x by dt in place. `work` holds 5 * n doubles. On failure x is unchanged. */
-int rk4_step(rk4_rhs rhs, void *context, size_t n, double dt, double *x, double *work);
+/* Advances x from t by dt in place. `work` holds 5 * n doubles. On failure x is unchanged. */
+int rk4_step(rk4_rhs rhs, void *context, size_t n, double t, double dt, double *x, double *work);
 
 #if defined(__GNUC__) && !defined(_WIN32)
 #pragma GCC visibility pop

@@ -1123,22 +1123,51 @@ static void status_query(fuzz_case *fc, instance *in)
 /* Capabilities no vesselfmu FMU declares: each call is refused. */
 static void unsupported(fuzz_case *fc, instance *in)
 {
-    const unsigned which = below(&fc->r, 4);
+    const unsigned which = below(&fc->r, 2);
     fmi2Real value = 0.0;
-    fmi2Integer order = 1;
     const fmi2ValueReference vr = M.v[0].vr;
-    static const char *const names[] = {"fmi2CancelStep", "fmi2GetDirectionalDerivative",
-                                        "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives"};
+    static const char *const names[] = {"fmi2CancelStep", "fmi2GetDirectionalDerivative"};
     call k;
     fmi2Status s;
     begin(W(fc), &k, names[which], "%c", in->label);
-    switch (which) {
-    case 0: s = F.cancelStep(in->c); break;
-    case 1: s = F.getDirectionalDerivative(in->c, &vr, 1, &vr, 1, &value, &value); break;
-    case 2: s = F.setRealInputDerivatives(in->c, &vr, 1, &order, &value); break;
-    default: s = F.getRealOutputDerivatives(in->c, &vr, 1, &order, &value); break;
-    }
+    s = which == 0 ? F.cancelStep(in->c) : F.getDirectionalDerivative(in->c, &vr, 1, &vr, 1, &value, &value);
     s = end(&k, s, MUST_FAIL);
+    after(in, s);
+}
+
+/* The derivatives of inputs (first-order hold over the next step) and of the outputs that are states: order
+ * 1 of a model integrated by a solver (which has Model Exchange too); any other order, variable or value, and
+ * every such call of a generator, is refused. */
+static void input_or_output_derivative(fuzz_case *fc, instance *in)
+{
+    const int input = chance(&fc->r, 0.6);
+    const variable *v = input && M.n_inputs && chance(&fc->r, 0.8) ? &M.v[M.inputs[below(&fc->r, (unsigned)M.n_inputs)]]
+                                                                  : &M.v[below(&fc->r, (unsigned)M.n)];
+    const fmi2Integer order = chance(&fc->r, 0.85) ? 1 : (fmi2Integer)below(&fc->r, 4) - 1;
+    fmi2Real value = chance(&fc->r, 0.9) ? 0.1 * (fabs(v->start) + 1.0) * (2.0 * uniform(&fc->r) - 1.0)
+                                        : bad_real(&fc->r, v);
+    const int fine = M.nx > 0 && order == 1 && v->type == 'R';
+    call k;
+    fmi2Status s;
+    int expectation;
+    if (input) {
+        expectation = in_phase(in, INSTANTIATED | INITIALIZATION | STEP_COMPLETE);
+        if (expectation == EITHER && in->phase != UNKNOWN)
+            expectation = fine && v->causality == INPUT && isfinite(value) ? MUST_OK : MUST_FAIL;
+        begin(W(fc), &k, "fmi2SetRealInputDerivatives", "%c, %u %s, order %d, %.17g", in->label, (unsigned)v->vr,
+              v->name, (int)order, value);
+        s = end(&k, F.setRealInputDerivatives(in->c, &v->vr, 1, &order, &value), expectation);
+    } else {
+        /* computed at the current state, where the model may have none: either, but finite when fmi2OK */
+        expectation = in_phase(in, INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR_STATE);
+        if (expectation == EITHER && in->phase != UNKNOWN && !(fine && v->causality == OUTPUT && v->state))
+            expectation = MUST_FAIL;
+        begin(W(fc), &k, "fmi2GetRealOutputDerivatives", "%c, %u %s, order %d", in->label, (unsigned)v->vr, v->name,
+              (int)order);
+        s = end(&k, F.getRealOutputDerivatives(in->c, &v->vr, 1, &order, &value), expectation);
+        if (s == fmi2OK && !isfinite(value))
+            finding(W(fc), "non-finite output", "the derivative of output %s = %g read with fmi2OK", v->name, value);
+    }
     after(in, s);
 }
 
@@ -1352,7 +1381,7 @@ static void scenario_sequence(fuzz_case *fc)
         case 13: null_arguments(fc, in); break;
         case 14: debug_logging(fc, in); break;
         case 15: status_query(fc, in); break;
-        case 16: unsupported(fc, in); break;
+        case 16: if (chance(&fc->r, 0.3)) unsupported(fc, in); else input_or_output_derivative(fc, in); break;
         case 17: get_state(fc, in, chance(&fc->r, 0.3)); break;
         case 18: if (in->n_states) set_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states)); break;
         case 19: if (in->n_states) free_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states)); break;

@@ -9,6 +9,9 @@
  * then selects the seed. <n> is the number of continuous states of Model Exchange, 0 for a model
  * that is for co-simulation only.
  *
+ * Where the model has Model Exchange it also has input derivatives (first-order hold), which the driver
+ * gives and restores with FMU states.
+ *
  * The binary is loaded with dlopen() and every function is reached through dlsym(), as an FMI
  * importer does. Every call's fmi2Status is checked; any unexpected result prints a message and
  * exits non-zero. Calls expected to fail must return fmi2Error AND log an error line naming the
@@ -189,6 +192,22 @@ static double step(fmi2Component c, int schedule, int k)
     return y;
 }
 
+/* The state `state` of instance `from`, serialized and deserialized by instance `into`: a new state of it. */
+static fmi2FMUstate through_bytes(fmi2Component from, fmi2FMUstate state, fmi2Component into)
+{
+    fmi2FMUstate made = NULL;
+    size_t size = 0;
+    fmi2Byte *bytes;
+    EXPECT_OK(F.serializedFMUstateSize(from, state, &size));
+    bytes = (fmi2Byte *)malloc(size);
+    CHECK(bytes != NULL, "malloc for the serialized state");
+    EXPECT_OK(F.serializeFMUstate(from, state, bytes, size));
+    EXPECT_OK(F.deSerializeFMUstate(into, bytes, size, &made));
+    CHECK(made != NULL && made != state, "fmi2DeSerializeFMUstate made a new state");
+    free(bytes);
+    return made;
+}
+
 typedef struct {
     double y[N_STEPS];                 /* the state output after each of the 200 steps */
     double y_restored[N_CONT];         /* the continuation after setFMUstate(saved) */
@@ -201,8 +220,6 @@ static void full_lifecycle(fmi2Component c, int schedule, trajectory *t)
     fmi2FMUstate saved = NULL, copy = NULL;
     fmi2Boolean terminated = fmi2False;
     fmi2Real last_time = -1.0, y_now = NAN;
-    size_t size = 0;
-    fmi2Byte *bytes;
     int k;
 
     memset(t, 0, sizeof *t);
@@ -226,18 +243,11 @@ static void full_lifecycle(fmi2Component c, int schedule, trajectory *t)
     EXPECT_SAME(t->y_restored, &t->y[SAVE_AT], N_CONT, "continuation after fmi2SetFMUstate vs the original run");
 
     /* Serialize the saved state, deserialize it into a new state, set that, continue again. */
-    EXPECT_OK(F.serializedFMUstateSize(c, saved, &size));
-    CHECK(size > 0, "the serialized state has a size");
-    bytes = (fmi2Byte *)malloc(size);
-    CHECK(bytes != NULL, "malloc for the serialized state");
-    EXPECT_OK(F.serializeFMUstate(c, saved, bytes, size));
-    EXPECT_OK(F.deSerializeFMUstate(c, bytes, size, &copy));
-    CHECK(copy != NULL && copy != saved, "fmi2DeSerializeFMUstate made a new state");
+    copy = through_bytes(c, saved, c);
     EXPECT_OK(F.setFMUstate(c, copy));
     for (k = 0; k < N_CONT; k++) t->y_deserialized[k] = step(c, schedule, SAVE_AT + k);
     EXPECT_SAME(t->y_deserialized, t->y_restored, N_CONT,
                 "continuation after a deserialized state vs after the original saved state");
-    free(bytes);
 
     EXPECT_OK(F.freeFMUstate(c, &saved));
     CHECK(saved == NULL, "fmi2FreeFMUstate sets the state to NULL");
@@ -593,8 +603,6 @@ static void test_two_instances(const trajectory *first)
     static double solo[N_STEPS], ya[N_STEPS], yb[N_STEPS], cont[N_CONT];
     fmi2Component a, b;
     fmi2FMUstate saved_a = NULL, in_b = NULL;
-    fmi2Byte *bytes = NULL;
-    size_t size = 0;
     int k;
     section_name = "two instances";
 
@@ -620,11 +628,7 @@ static void test_two_instances(const trajectory *first)
     EXPECT_SAME(yb, solo, N_STEPS, "instance B next to A vs one instance alone");
 
     /* A state serialized by A restores in B and continues as A did. */
-    EXPECT_OK(F.serializedFMUstateSize(a, saved_a, &size));
-    bytes = (fmi2Byte *)malloc(size);
-    CHECK(bytes != NULL, "malloc");
-    EXPECT_OK(F.serializeFMUstate(a, saved_a, bytes, size));
-    EXPECT_OK(F.deSerializeFMUstate(b, bytes, size, &in_b));
+    in_b = through_bytes(a, saved_a, b);
     EXPECT_OK(F.setFMUstate(b, in_b));
     for (k = 0; k < N_CONT; k++) cont[k] = step(b, 0, SAVE_AT + k);
     EXPECT_SAME(cont, first->y_restored, N_CONT, "A's serialized state continued in B vs A's continuation");
@@ -637,7 +641,71 @@ static void test_two_instances(const trajectory *first)
     (void)step(b, 0, SAVE_AT + N_CONT);
     EXPECT_OK(F.terminate(b));
     F.freeInstance(b);
-    free(bytes);
+}
+
+/* ---- input derivatives: first-order hold of the input over the next step, part of the FMU state ---- */
+
+/* Step k with the input and its slope towards the next step's value. */
+static double slope_step(fmi2Component c, int k)
+{
+    const double u = input_at(0, k), slope = (input_at(0, k + 1) - u) / H;
+    const fmi2Integer order = 1;
+    double y = NAN;
+    EXPECT_OK(F.setReal(c, &vr_input, 1, &u));
+    EXPECT_OK(F.setRealInputDerivatives(c, &vr_input, 1, &order, &slope));
+    EXPECT_OK(F.doStep(c, communication_point(k), H, fmi2False));
+    EXPECT_OK(F.getReal(c, &vr_output, 1, &y));
+    CHECK(isfinite(y), "the state output is finite after a step with an input derivative");
+    return y;
+}
+
+static void test_input_derivatives(void)
+{
+    double run[N_CONT], again[N_CONT], slope = 1.0, nan_value = NAN, dy = NAN;
+    fmi2Integer order = 1, second = 2;
+    fmi2FMUstate saved = NULL, copy = NULL;
+    fmi2Component c;
+    int k;
+    section_name = "input derivatives";
+    if (!has_input || nx == 0) {
+        c = instantiate("no input derivatives");
+        bring_up(c);
+        EXPECT_ERROR(F.setRealInputDerivatives(c, &vr_input, 1, &order, &slope), "fmi2SetRealInputDerivatives");
+        F.freeInstance(c);
+        return;
+    }
+    c = instantiate("input derivatives");
+    bring_up(c);
+    for (k = 0; k < SAVE_AT; k++) (void)step(c, 0, k);
+    /* A derivative set but not yet used is part of the FMU state. */
+    EXPECT_OK(F.setRealInputDerivatives(c, &vr_input, 1, &order, &slope));
+    EXPECT_OK(F.getFMUstate(c, &saved));
+    EXPECT_OK(F.doStep(c, communication_point(SAVE_AT), H, fmi2False));
+    for (k = 1; k < N_CONT; k++) run[k] = slope_step(c, SAVE_AT + k);
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_OK(F.doStep(c, communication_point(SAVE_AT), H, fmi2False));
+    for (k = 1; k < N_CONT; k++) again[k] = slope_step(c, SAVE_AT + k);
+    EXPECT_SAME(&again[1], &run[1], N_CONT - 1, "steps with input derivatives after fmi2SetFMUstate");
+    copy = through_bytes(c, saved, c);
+    EXPECT_OK(F.setFMUstate(c, copy));
+    EXPECT_OK(F.doStep(c, communication_point(SAVE_AT), H, fmi2False));
+    for (k = 1; k < N_CONT; k++) again[k] = slope_step(c, SAVE_AT + k);
+    EXPECT_SAME(&again[1], &run[1], N_CONT - 1, "steps with input derivatives after a deserialized state");
+
+    EXPECT_OK(F.getRealOutputDerivatives(c, &vr_output, 1, &order, &dy));
+    CHECK(isfinite(dy), "the derivative of the state output is finite");
+    EXPECT_ERROR(F.setRealInputDerivatives(c, &vr_input, 1, &second, &slope), "fmi2SetRealInputDerivatives");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.setRealInputDerivatives(c, &vr_input, 1, &order, &nan_value), "fmi2SetRealInputDerivatives");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.setRealInputDerivatives(c, &vr_output, 1, &order, &slope), "fmi2SetRealInputDerivatives");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.getRealOutputDerivatives(c, &vr_output, 1, &second, &dy), "fmi2GetRealOutputDerivatives");
+    EXPECT_OK(F.setFMUstate(c, saved));
+    EXPECT_ERROR(F.setRealInputDerivatives(c, NULL, 1, &order, &slope), "fmi2SetRealInputDerivatives");
+    EXPECT_OK(F.freeFMUstate(c, &saved));
+    EXPECT_OK(F.freeFMUstate(c, &copy));
+    F.freeInstance(c);
 }
 
 /* ---- Model Exchange: the driver is the solver (explicit Euler), FMI 2.0 section 3 ---- */
@@ -850,6 +918,7 @@ int main(int argc, char **argv)
     test_corrupted_serialization();
     test_null_arguments();
     test_two_instances(first);
+    test_input_derivatives();
     test_model_exchange();
     free(first);
 

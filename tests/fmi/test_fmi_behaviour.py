@@ -520,8 +520,8 @@ def check_memory_comes_from_the_host(fmus):
     assert counts["allocate"] == counts["free"] > 0
 
 
-def check_unsupported_calls_are_refused(fmus, name: str, *args) -> None:
-    with started(fmus["Ship3DOF"]) as fmu:
+def check_unsupported_calls_are_refused(fmus, name: str, model: str = "Ship3DOF", *args) -> None:
+    with started(fmus[model]) as fmu:
         function = getattr(fmu.raw.dll, name)
         function.restype = ctypes.c_int
         assert function(fmu.raw.component, *args) == ERROR
@@ -549,13 +549,75 @@ def check_variable_communication_steps(fmus) -> None:
         assert varied.get(["u"])[0] > 0.0  # the default thrust moved it
 
 
+def _ramp_run(fmu_path, h: float, slopes: bool, stop: float = 10.0) -> list[float]:
+    """Ship3DOF under tau_r = 0.05 t N m (a ramp), in steps of h: the input set at each step's start and, with
+    `slopes`, its exact derivative too (first-order hold). Returns the states at the end."""
+    rate = 0.05
+    with started(fmu_path, {"max_step": 0.01}) as fmu:
+        vr = [fmu.variable("tau_r").valueReference]
+        for k in range(int(round(stop / h))):
+            fmu.set({"tau_r": rate * k * h})
+            if slopes:
+                fmu.raw.setRealInputDerivatives(vr, [1], [rate])
+            fmu.step(h, at=k * h)
+        return fmu.get(STATES)
+
+
+def check_inputs_are_interpolated(fmus) -> None:
+    """A ramp given with its slope is followed inside the step: steps of 1 s give the states of steps of 0.1 s
+    (the same internal RK4 grid sees the same line), where holding the input over 1 s is off by far more. The
+    derivative applies to one step: the input ends where its line reached, then holds. A generator, which
+    moves by its exact flow under held inputs, refuses input derivatives."""
+    fine = np.array(_ramp_run(fmus["Ship3DOF"], 0.1, slopes=True))
+    coarse = np.array(_ramp_run(fmus["Ship3DOF"], 1.0, slopes=True))
+    held = np.array(_ramp_run(fmus["Ship3DOF"], 1.0, slopes=False))
+    scale = np.maximum(np.abs(fine), 1e-3)
+    assert np.all(np.abs(coarse - fine) <= 1e-9 * scale), (coarse, fine)
+    assert np.max(np.abs(held - fine) / scale) > 1e-3, (held, fine)
+    with started(fmus["Ship3DOF"]) as fmu:
+        vr = [fmu.variable("tau_r").valueReference]
+        fmu.set({"tau_r": 1000.0})
+        fmu.raw.setRealInputDerivatives(vr, [1], [50.0])
+        fmu.step(2.0, at=0.0)
+        assert fmu.get(["tau_r"]) == [1100.0]
+        for bad_order, bad_value, message in ((2, 1.0, "order 2"), (1, math.nan, "not finite")):
+            with pytest.raises(FMICallException):
+                fmu.raw.setRealInputDerivatives(vr, [bad_order], [bad_value])
+            assert any("fmi2SetRealInputDerivatives" in m and "tau_r" in m and message in m for m in errors(fmu))
+            fmu.raw.reset()
+            fmu.initialize()
+    check_unsupported_calls_are_refused(fmus, "fmi2SetRealInputDerivatives", "WaveGenerator",
+                                        None, ctypes.c_size_t(0), None, None)
+
+
+def check_output_derivatives(fmus) -> None:
+    """The outputs that are states give their first derivative: that of the state at the current state and
+    inputs, der(x) as fmi2GetReal reads it, the slope a very short step shows. Another output has none."""
+    with started(fmus["Ship3DOF"], {"max_step": 1e-4}) as fmu:
+        fmu.step(5.0, at=0.0)
+        refs = [fmu.variable(n).valueReference for n in STATES]
+        slopes = fmu.raw.getRealOutputDerivatives(refs, [1] * len(refs))
+        assert slopes == fmu.get([f"der({n})" for n in STATES])
+        before, h = np.array(fmu.get(STATES)), 1e-4
+        fmu.step(h, at=5.0)
+        assert np.allclose((np.array(fmu.get(STATES)) - before) / h, slopes, rtol=1e-3, atol=1e-9)
+        with pytest.raises(FMICallException):
+            fmu.raw.getRealOutputDerivatives([fmu.variable("sog").valueReference], [1])
+        assert any("fmi2GetRealOutputDerivatives" in m and "sog is not a state" in m for m in errors(fmu))
+    check_unsupported_calls_are_refused(fmus, "fmi2GetRealOutputDerivatives", "WaveGenerator",
+                                        None, ctypes.c_size_t(0), None, None)
+
+
+def _solver_models_only(spec_value: str, other: str):
+    """A flag a model integrated by a solver declares with one value, a generator with the other."""
+    return lambda model: spec_value if model in SOLVER_MODELS else other
+
+
 CAPABILITY_CHECKS = {
     "needsExecutionTool": ("false", check_no_execution_tool_is_needed),
     "canHandleVariableCommunicationStepSize": ("true", check_variable_communication_steps),
-    "canInterpolateInputs": ("false", lambda f: check_unsupported_calls_are_refused(
-        f, "fmi2SetRealInputDerivatives", None, ctypes.c_size_t(0), None, None)),
-    "maxOutputDerivativeOrder": ("0", lambda f: check_unsupported_calls_are_refused(
-        f, "fmi2GetRealOutputDerivatives", None, ctypes.c_size_t(0), None, None)),
+    "canInterpolateInputs": (_solver_models_only("true", "false"), check_inputs_are_interpolated),
+    "maxOutputDerivativeOrder": (_solver_models_only("1", "0"), check_output_derivatives),
     "canRunAsynchronuously": ("false", lambda f: check_unsupported_calls_are_refused(f, "fmi2CancelStep")),
     "canBeInstantiatedOnlyOncePerProcess": ("false", lambda f: test_two_instances_in_one_process_are_independent(
         f, "Ship3DOF")),
@@ -564,7 +626,8 @@ CAPABILITY_CHECKS = {
         f, "Ship3DOF", 2)),
     "canSerializeFMUstate": ("true", lambda f: test_a_corrupted_or_foreign_serialized_state_is_refused(f)),
     "providesDirectionalDerivative": ("false", lambda f: check_unsupported_calls_are_refused(
-        f, "fmi2GetDirectionalDerivative", None, ctypes.c_size_t(0), None, ctypes.c_size_t(0), None, None)),
+        f, "fmi2GetDirectionalDerivative", "Ship3DOF", None, ctypes.c_size_t(0), None, ctypes.c_size_t(0), None,
+        None)),
 }
 
 
@@ -574,7 +637,8 @@ def test_every_declared_capability_flag_is_checked_and_none_is_left_out(fmus, mo
     # read raw: fmpy's reader leaves out flags it does not know or that are unset
     attributes = etree.parse(f"{directory}/modelDescription.xml").find("CoSimulation").attrib
     declared = {k: v for k, v in attributes.items() if k != "modelIdentifier"}
-    assert declared == {flag: value for flag, (value, _) in CAPABILITY_CHECKS.items()}
+    assert declared == {flag: value(model) if callable(value) else value
+                        for flag, (value, _) in CAPABILITY_CHECKS.items()}
 
 
 @pytest.mark.parametrize("flag", sorted(CAPABILITY_CHECKS))

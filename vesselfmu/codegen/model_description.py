@@ -34,10 +34,13 @@ MODEL_EXCHANGE_CAPABILITIES = {"completedIntegratorStepNotNeeded": "false"}
 
 
 def cosimulation_capabilities(spec: ModelSpec) -> dict[str, str]:
+    """A model a solver integrates holds its inputs to first order and gives its state outputs' derivatives; one
+    that moves by its exact flow does neither (fmu_src/shared/fmu_instance.c, fmu_set_input_derivatives)."""
+    solver = not spec.exact_flow
     return {
         "canHandleVariableCommunicationStepSize": "true",
-        "canInterpolateInputs": "false",
-        "maxOutputDerivativeOrder": "0",
+        "canInterpolateInputs": "true" if solver else "false",
+        "maxOutputDerivativeOrder": "1" if solver else "0",
         "canRunAsynchronuously": "false",
     }
 
