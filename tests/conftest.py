@@ -20,7 +20,7 @@ sys.path.insert(0, str(REPOSITORY))
 
 import fmpy  # noqa: E402
 
-from vesselfmu.build import FMU_DIR, SANITIZE_DIR, build_all, default_platforms  # noqa: E402
+from vesselfmu.build import FMI3_DIR, FMU_DIR, SANITIZE_DIRS, build_all, default_platforms  # noqa: E402
 from vesselfmu.variables import load_all  # noqa: E402
 
 # The fixtures users get for their own system tests (tests/system uses them as a user would).
@@ -67,9 +67,11 @@ def _platforms_in(fmu: Path) -> set[str]:
 
 
 def _stale(identifier: str, platforms: tuple[str, ...], sanitizers: bool, newest: float) -> bool:
-    """The FMU (or, where asked for, its sanitizer binary, which tests/fmi/test_sanitizers.py runs against
-    the FMU's staged modelDescription) is missing, older than a build input, or lacks a platform asked for."""
-    built = [FMU_DIR / f"{identifier}.fmu"] + ([SANITIZE_DIR / f"{identifier}.so"] if sanitizers else [])
+    """The FMU of either standard (or, where asked for, its sanitizer binaries, which tests/fmi/test_sanitizers.py
+    runs against the FMU's staged modelDescription) is missing, older than a build input, or lacks a platform
+    asked for (both standards are built together, so the FMI 2.0 FMU's folders say)."""
+    built = [FMU_DIR / f"{identifier}.fmu", FMI3_DIR / f"{identifier}.fmu"]
+    built += [d / f"{identifier}.so" for d in SANITIZE_DIRS.values()] if sanitizers else []
     if not all(b.exists() for b in built) or min(b.stat().st_mtime for b in built) < newest:
         return True
     return not set(platforms) <= _platforms_in(built[0])
@@ -77,7 +79,7 @@ def _stale(identifier: str, platforms: tuple[str, ...], sanitizers: bool, newest
 
 @pytest.fixture(scope="session")
 def fmus() -> dict[str, Path]:
-    """Path of every FMU, by model identifier."""
+    """Path of every FMI 2.0 FMU, by model identifier (built, with the FMI 3.0 ones, when stale)."""
     platforms = default_platforms() if EVERY_PLATFORM in _needs else (fmpy.platform,)
     sanitizers = SANITIZERS in _needs
     newest = _newest_build_input()
@@ -85,3 +87,9 @@ def fmus() -> dict[str, Path]:
     if stale:
         build_all(stale, sanitize=sanitizers, platforms=platforms)
     return {m: FMU_DIR / f"{m}.fmu" for m in MODELS}
+
+
+@pytest.fixture(scope="session")
+def fmi3_fmus(fmus) -> dict[str, Path]:
+    """Path of every FMI 3.0 FMU, by model identifier."""
+    return {m: FMI3_DIR / f"{m}.fmu" for m in MODELS}

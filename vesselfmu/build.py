@@ -1,5 +1,11 @@
 """Builds FMUs: generate from the variable table, compile for each platform, package, and record a reference result.
 
+Each model is built twice from the same sources, as an FMI 2.0 FMU into build/fmus/<Model>.fmu and as an FMI 3.0 FMU
+into build/fmi3/<Model>.fmu: the same physics and generated table, each standard's layer (vesselfmu.codegen
+.model_description.c_files). FMI 2.0 has a binaries/ folder per platform (linux64, win64, darwin64: one universal
+binary of both macOS architectures); FMI 3.0 one per architecture and system (x86_64-linux, x86_64-windows,
+x86_64-darwin, aarch64-darwin), each a thin binary.
+
 Release binaries for all three platforms come from one compiler, zig cc (the PyPI package ziglang), cross-compiling
 from Linux: it brings clang with the libc of each target (MinGW-w64 against the Universal CRT, glibc stubs of any
 version, the macOS SDK stubs), so the same pinned version builds the same bytes everywhere. The macOS slices are
@@ -32,7 +38,8 @@ from platform import machine
 import fmpy
 
 from .binary_formats import fat_macho
-from .codegen import c_tables, documentation
+from .codegen import c_tables, documentation, fmi3_model_description
+from .codegen.c_tables import STANDARDS, standard_headers
 from .codegen.model_description import c_files, instantiation_token, model_description
 from .codegen.osp import write as write_osp_model_description
 from .variables import IN_CHECKOUT, REPOSITORY, ModelSpec, load_all
@@ -41,9 +48,12 @@ from .variables import IN_CHECKOUT, REPOSITORY, ModelSpec, load_all
 BUILD_DIR = (Path(os.environ["VESSELFMU_BUILD_DIR"]).resolve() if os.environ.get("VESSELFMU_BUILD_DIR")
              else REPOSITORY / "build" if IN_CHECKOUT else Path.cwd() / "build")
 FMU_DIR = BUILD_DIR / "fmus"
-SANITIZE_DIR = BUILD_DIR / "sanitize"
+FMI3_DIR = BUILD_DIR / "fmi3"
+FMU_DIRS = {"fmi2": FMU_DIR, "fmi3": FMI3_DIR}
+SANITIZE_DIR = BUILD_DIR / "sanitize"  # FMI 2.0 binaries; the FMI 3.0 ones in its fmi3/ folder
+SANITIZE_DIRS = {"fmi2": SANITIZE_DIR, "fmi3": SANITIZE_DIR / "fmi3"}
+STAGE_DIRS = {"fmi2": BUILD_DIR / "stage", "fmi3": BUILD_DIR / "stage" / "fmi3"}
 FMPY_C_CODE = Path(fmpy.__file__).resolve().parent / "c-code"
-FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
 
 WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"]
 CFLAGS = ["-std=c99", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", *WARNINGS]
@@ -68,17 +78,23 @@ MACHO_ARCH = {"x86_64": "x86_64", "aarch64": "arm64"}  # zig's architecture name
 class Platform:
     name: str  # the FMI 2.0 binaries/ folder
     suffix: str
-    zig_targets: tuple[str, ...]  # one thin binary each; more than one are joined into a universal binary
+    zig_targets: tuple[str, ...]  # one thin binary each; more than one are joined into a universal binary in FMI 2.0
     flags: tuple[str, ...]
+    fmi3_folders: tuple[str, ...]  # FMI 3.0's binaries/ folder (platform tuple) of each zig target
+
+    def folders(self, standard: str) -> tuple[str, ...]:
+        """The binaries/ folders of a standard: FMI 2.0 one per platform, FMI 3.0 one per architecture."""
+        return (self.name,) if standard == "fmi2" else self.fmi3_folders
 
 
 PLATFORM_TARGETS = {
     "linux64": Platform("linux64", ".so", (f"x86_64-linux-gnu.{GLIBC_FLOOR}",),
-                        ("-fPIC", "-Wl,--no-undefined", "-lm")),
+                        ("-fPIC", "-Wl,--no-undefined", "-lm"), ("x86_64-linux",)),
     # zig's MinGW-w64 links the C runtime from the Universal CRT (api-ms-win-crt-*.dll, part of Windows
     # since 10) and libgcc statically: the DLL needs no MinGW DLL beside it.
-    "win64": Platform("win64", ".dll", ("x86_64-windows-gnu",), ()),
-    "darwin64": Platform("darwin64", ".dylib", (f"x86_64-macos.{MACOS_FLOOR}", f"aarch64-macos.{MACOS_FLOOR}"), ()),
+    "win64": Platform("win64", ".dll", ("x86_64-windows-gnu",), (), ("x86_64-windows",)),
+    "darwin64": Platform("darwin64", ".dylib", (f"x86_64-macos.{MACOS_FLOOR}", f"aarch64-macos.{MACOS_FLOOR}"), (),
+                         ("x86_64-darwin", "aarch64-darwin")),
 }
 
 
@@ -91,19 +107,30 @@ class BuiltFMU:
     identifier: str
     fmu: Path
     sources: Path  # the staged sources/ folder, for sanitizer builds and fmpy compile checks
+    standard: str = "fmi2"
 
 
-def _stage_sources(spec: ModelSpec, token: str, sources: Path) -> list[str]:
-    """Copies every C file the FMU needs, flat, into sources/; returns the .c files in build order."""
+def _stage_sources(spec: ModelSpec, token: str, sources: Path, standard: str) -> list[str]:
+    """Copies every C file the standard's FMU needs, flat, into sources/; returns the .c files in build order. An
+    FMI 2.0 FMU carries the standard's headers; an FMI 3.0 one must not (the importer brings them, FMI 3.0 section
+    2.5.1), so they are compiled from fmpy's copy."""
     sources.mkdir(parents=True)
-    for path in c_files(spec):
+    files = c_files(spec, standard)
+    for path in files:
         shutil.copy2(path, sources / path.name)
-    for name in FMI2_HEADERS:
-        shutil.copy2(FMPY_C_CODE / name, sources / name)
+    if standard == "fmi2":
+        for name in standard_headers(standard):
+            shutil.copy2(FMPY_C_CODE / name, sources / name)
     (sources / f"{spec.identifier}_variables.h").write_text(c_tables.header(spec, token), encoding="utf-8")
     (sources / f"{spec.identifier}_variables.c").write_text(c_tables.table_source(spec), encoding="utf-8")
-    c_sources = [p.name for p in c_files(spec) if p.suffix == ".c"] + [f"{spec.identifier}_variables.c"]
-    return c_sources
+    return [p.name for p in files if p.suffix == ".c"] + [f"{spec.identifier}_variables.c"]
+
+
+def include_flags(sources: Path, standard: str) -> list[str]:
+    """The include folders of a standard's sources: sources/ itself, and for FMI 3.0 the standard's headers, as
+    system headers (fmi3FunctionTypes.h declares two callbacks without a prototype, which -Wpedantic -Werror
+    refuses in our code)."""
+    return ["-I", str(sources)] + (["-isystem", str(FMPY_C_CODE)] if standard == "fmi3" else [])
 
 
 def zig_available() -> bool:
@@ -198,18 +225,20 @@ def _run(command: list[str], what: str) -> None:
         raise BuildError(f"compiling {what} failed:\n{' '.join(command)}\n{result.stderr}")
 
 
-def compile_binary(sources: Path, c_sources: list[str], output: Path, *, sanitize: bool = False) -> None:
+def compile_binary(sources: Path, c_sources: list[str], output: Path, *, sanitize: bool = False,
+                   standard: str = "fmi2") -> None:
     """The system cc: the sanitizer binaries, and linux64 where zig is not installed."""
     output.parent.mkdir(parents=True, exist_ok=True)
     flags = CFLAGS + (SANITIZE_FLAGS if sanitize else RELEASE_FLAGS)
-    command = ["cc", *flags, "-I", str(sources), "-o", str(output),
+    command = ["cc", *flags, *include_flags(sources, standard), "-o", str(output),
                *[str(sources / s) for s in c_sources], *LDFLAGS]
     if sanitize:
         command.insert(-len(LDFLAGS), "-fsanitize=address,undefined")
     _run(command, output.name)
 
 
-def zig_compile(sources: Path, c_sources: list[str], target: str, flags: Sequence[str], name: str) -> bytes:
+def zig_compile(sources: Path, c_sources: list[str], target: str, flags: Sequence[str], name: str,
+                standard: str = "fmi2") -> bytes:
     """One thin binary for one zig target, all sources in one invocation; returns its bytes.
 
     It is linked in a directory of its own, because zig leaves an import library (.lib) beside a DLL. A dylib
@@ -220,11 +249,11 @@ def zig_compile(sources: Path, c_sources: list[str], target: str, flags: Sequenc
         if "-macos" in target:
             objects = [Path(work) / f"{i:02d}_{Path(s).stem}.o" for i, s in enumerate(c_sources)]
             for source, obj in zip(c_sources, objects, strict=True):
-                _run([*zig_cc(), "-target", target, *ZIG_OBJECT_FLAGS, *flags, "-I", str(sources),
+                _run([*zig_cc(), "-target", target, *ZIG_OBJECT_FLAGS, *flags, *include_flags(sources, standard),
                       "-o", str(obj), str(sources / source)], f"{source} for {target}")
             return macos_link(Path(work), objects, target, name).read_bytes()
         output = Path(work) / name
-        command = [*zig_cc(), "-target", target, *ZIG_FLAGS, "-I", str(sources), "-o", str(output),
+        command = [*zig_cc(), "-target", target, *ZIG_FLAGS, *include_flags(sources, standard), "-o", str(output),
                    *[str(sources / s) for s in c_sources], *flags]
         _run(command, f"{name} for {target}")
         return output.read_bytes()
@@ -249,23 +278,36 @@ def _reference_result(fmu: Path, csv: Path) -> None:
 @dataclass(frozen=True)
 class _Staged:
     spec: ModelSpec
+    standard: str
     stage: Path
     sources: Path
     c_sources: list[str]
 
 
-def _stage(spec: ModelSpec) -> _Staged:
+def _stage(spec: ModelSpec, standard: str) -> _Staged:
     token = instantiation_token(spec)
-    stage = BUILD_DIR / "stage" / spec.identifier
+    stage = STAGE_DIRS[standard] / spec.identifier
     if stage.exists():
         shutil.rmtree(stage)
     sources = stage / "sources"
-    c_sources = _stage_sources(spec, token, sources)
-    (stage / "modelDescription.xml").write_bytes(model_description(spec, token, c_sources))
+    c_sources = _stage_sources(spec, token, sources, standard)
+    if standard == "fmi2":
+        (stage / "modelDescription.xml").write_bytes(model_description(spec, token, c_sources))
+    else:
+        (stage / "modelDescription.xml").write_bytes(fmi3_model_description.model_description(spec, token))
+        (sources / "buildDescription.xml").write_bytes(fmi3_model_description.build_description(spec, c_sources))
     docs = stage / "documentation"
     docs.mkdir()
     (docs / "index.html").write_text(documentation.index_html(spec, token), encoding="utf-8")
-    return _Staged(spec, stage, sources, c_sources)
+    return _Staged(spec, standard, stage, sources, c_sources)
+
+
+def resolve_standards(standards: Sequence[str] | None) -> tuple[str, ...]:
+    chosen = tuple(dict.fromkeys(standards)) if standards else STANDARDS
+    unknown = [s for s in chosen if s not in STANDARDS]
+    if unknown:
+        raise BuildError(f"unknown standard(s) {unknown}; choose from {list(STANDARDS)}")
+    return chosen
 
 
 def resolve_platforms(platforms: Sequence[str] | None) -> tuple[str, ...]:
@@ -284,9 +326,11 @@ def resolve_platforms(platforms: Sequence[str] | None) -> tuple[str, ...]:
 
 
 def build_specs(specs: Sequence[ModelSpec], *, sanitize: bool = False, reference: bool = True,
-                platforms: Sequence[str] | None = None, jobs: int | None = None) -> list[BuiltFMU]:
-    """Stages every FMU, compiles all binaries (each FMU's sources for one target in one compiler run; the
-    runs in parallel), then packages each FMU and records its reference result."""
+                platforms: Sequence[str] | None = None, jobs: int | None = None,
+                standards: Sequence[str] | None = None) -> list[BuiltFMU]:
+    """Stages every FMU of every standard (by default FMI 2.0 and 3.0), compiles all binaries (each FMU's sources
+    for one target in one compiler run; the runs in parallel), then packages each FMU and records its reference
+    result."""
     chosen = resolve_platforms(platforms)
     if reference and fmpy.platform not in chosen:
         raise BuildError(f"the reference result is simulated with this machine's binary, {fmpy.platform}: "
@@ -295,7 +339,7 @@ def build_specs(specs: Sequence[ModelSpec], *, sanitize: bool = False, reference
         raise BuildError("the sanitizer binaries are built by the system cc of x86_64 Linux, with its ASan "
                          "and UBSan runtimes; build without --sanitize here")
     BUILD_DIR.mkdir(parents=True, exist_ok=True)
-    staged = [_stage(spec) for spec in specs]
+    staged = [_stage(spec, standard) for standard in resolve_standards(standards) for spec in specs]
     with ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1) as pool:
         thin: dict[tuple[int, str], list[Future[bytes]]] = {}
         direct: list[Future[None]] = []
@@ -304,37 +348,49 @@ def build_specs(specs: Sequence[ModelSpec], *, sanitize: bool = False, reference
                 target = PLATFORM_TARGETS[platform]
                 name = s.spec.identifier + target.suffix
                 if zig_available():
-                    thin[i, platform] = [pool.submit(zig_compile, s.sources, s.c_sources, t, target.flags, name)
-                                         for t in target.zig_targets]
+                    thin[i, platform] = [pool.submit(zig_compile, s.sources, s.c_sources, t, target.flags, name,
+                                                     s.standard) for t in target.zig_targets]
                 else:
                     direct.append(pool.submit(compile_binary, s.sources, s.c_sources,
-                                              s.stage / "binaries" / platform / name))
+                                              s.stage / "binaries" / target.folders(s.standard)[0] / name,
+                                              standard=s.standard))
             if sanitize:
                 direct.append(pool.submit(compile_binary, s.sources, s.c_sources,
-                                          SANITIZE_DIR / f"{s.spec.identifier}.so", sanitize=True))
+                                          SANITIZE_DIRS[s.standard] / f"{s.spec.identifier}.so", sanitize=True,
+                                          standard=s.standard))
         for future in direct:
             future.result()  # raises the first failure, with the compiler's output
         for (i, platform), futures in thin.items():
-            slices = [f.result() for f in futures]
-            output = staged[i].stage / "binaries" / platform / (staged[i].spec.identifier +
-                                                                PLATFORM_TARGETS[platform].suffix)
-            output.parent.mkdir(parents=True, exist_ok=True)
-            output.write_bytes(slices[0] if len(slices) == 1 else fat_macho(slices))
+            _write_binaries(staged[i], PLATFORM_TARGETS[platform], [f.result() for f in futures])
     built = []
     for s in staged:
-        fmu = FMU_DIR / f"{s.spec.identifier}.fmu"
+        fmu = FMU_DIRS[s.standard] / f"{s.spec.identifier}.fmu"
         _zip(s.stage, fmu)
-        write_osp_model_description(s.spec, fmu.parent)  # beside the FMU, where OSP-IS and libcosim expect it
+        if s.standard == "fmi2":  # OSP-IS describes FMI 2.0 FMUs; beside the FMU, where libcosim expects it
+            write_osp_model_description(s.spec, fmu.parent)
         if reference:
             _reference_result(fmu, s.stage / "documentation" / "reference_result.csv")
             _zip(s.stage, fmu)
-        built.append(BuiltFMU(s.spec.identifier, fmu, s.sources))
+        built.append(BuiltFMU(s.spec.identifier, fmu, s.sources, s.standard))
     return built
 
 
+def _write_binaries(s: _Staged, target: Platform, slices: list[bytes]) -> None:
+    """FMI 2.0: one binary per platform, the macOS slices joined into a universal binary; FMI 3.0: each slice in
+    the folder of its architecture."""
+    name = s.spec.identifier + target.suffix
+    folders = target.folders(s.standard)
+    binaries = [slices[0] if len(slices) == 1 else fat_macho(slices)] if len(folders) == 1 else slices
+    for folder, data in zip(folders, binaries, strict=True):
+        output = s.stage / "binaries" / folder / name
+        output.parent.mkdir(parents=True, exist_ok=True)
+        output.write_bytes(data)
+
+
 def build_all(identifiers: list[str] | None = None, *, sanitize: bool = False, reference: bool = True,
-              platforms: Sequence[str] | None = None) -> list[BuiltFMU]:
-    """platforms: folders of binaries/ to build; by default all three, or only linux64 where zig is missing."""
+              platforms: Sequence[str] | None = None, standards: Sequence[str] | None = None) -> list[BuiltFMU]:
+    """platforms: folders of binaries/ to build; by default all three, or only linux64 where zig is missing.
+    standards: fmi2, fmi3 or both (the default)."""
     specs = load_all()
     if identifiers:
         known = {s.identifier: s for s in specs}
@@ -342,4 +398,4 @@ def build_all(identifiers: list[str] | None = None, *, sanitize: bool = False, r
         if missing:
             raise BuildError(f"unknown FMU(s) {missing}; the catalogue has {sorted(known)}")
         specs = [known[i] for i in identifiers]
-    return build_specs(specs, sanitize=sanitize, reference=reference, platforms=platforms)
+    return build_specs(specs, sanitize=sanitize, reference=reference, platforms=platforms, standards=standards)

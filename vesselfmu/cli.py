@@ -2,7 +2,8 @@
 
     vesselfmu list
     vesselfmu info Ship3DOF
-    vesselfmu build [Model ...] [--sanitize] [--platform linux64 --platform win64 ...] [--cross-check]
+    vesselfmu build [Model ...] [--sanitize] [--platform linux64 --platform win64 ...] [--standard fmi3]
+                    [--cross-check]
     vesselfmu simulate Ship3DOF --stop-time 60 --start tau_u=3 --start wind_speed=5 --output-file out.csv
     vesselfmu manoeuvre turning-circle MarinerShip --rudder 35 --side starboard
     vesselfmu campaign examples/campaign_path_following.toml --workers 2
@@ -15,7 +16,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .build import BUILD_DIR, FMU_DIR, PLATFORMS, BuildError, build_all, zig_available
+from .build import BUILD_DIR, FMU_DIR, PLATFORMS, STANDARDS, BuildError, build_all, zig_available
 from .codegen.documentation import table_rows
 from .manoeuvres import cli as manoeuvres_cli
 from .spelling import closest
@@ -62,15 +63,17 @@ def command_build(args: argparse.Namespace) -> int:
         print("vesselfmu: zig is not installed (python3 -m pip install ziglang): building linux64 only, with cc",
               file=sys.stderr)
     try:
-        built = build_all(args.models or None, sanitize=args.sanitize, platforms=args.platform or None)
+        built = build_all(args.models or None, sanitize=args.sanitize, platforms=args.platform or None,
+                          standards=args.standard or None)
         for b in built:
             print(f"built {b.fmu}")
         if args.cross_check:
             from .cross_check import write_tree
 
             root = BUILD_DIR / "cross-check"
-            write_tree([b.fmu for b in built], root)
-            print(f"cross-check layout of {len(built)} FMU(s) in {root / 'fmus'}")
+            fmi2 = [b.fmu for b in built if b.standard == "fmi2"]  # the layout of the FMI 2.0 cross-check
+            write_tree(fmi2, root)
+            print(f"cross-check layout of {len(fmi2)} FMU(s) in {root / 'fmus'}")
     except (BuildError, ValueError) as e:
         print(f"vesselfmu: {e}", file=sys.stderr)
         return 1
@@ -121,15 +124,18 @@ def parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="an FMU's variables with units and defaults")
     info.add_argument("model")
     info.set_defaults(run=command_info)
-    build = sub.add_parser("build", help="build FMUs into <build>/fmus/: $VESSELFMU_BUILD_DIR, else build/ "
-                           "of the checkout or, for an installed package, of the current directory")
+    build = sub.add_parser("build", help="build FMUs into <build>/fmus/ (FMI 2.0) and <build>/fmi3/ (FMI 3.0): "
+                           "$VESSELFMU_BUILD_DIR, else build/ of the checkout or, for an installed package, of "
+                           "the current directory")
     build.add_argument("models", nargs="*", help="default: all")
     build.add_argument("--sanitize", action="store_true", help="also build ASan + UBSan binaries")
     build.add_argument("--platform", action="append", default=[], choices=PLATFORMS,
                        help="binaries to build; repeat for more (default: all three where zig is installed, "
                             "else linux64)")
+    build.add_argument("--standard", action="append", default=[], choices=STANDARDS,
+                       help="FMI version to build; repeat for both (default: both, fmi2 and fmi3)")
     build.add_argument("--cross-check", action="store_true",
-                       help="also lay the FMUs out as fmi-cross-check wants them, with reference results, "
+                       help="also lay the FMI 2.0 FMUs out as fmi-cross-check wants them, with reference results, "
                             "in build/cross-check/")
     build.set_defaults(run=command_build)
     sim = sub.add_parser("simulate", help="run one FMU (a catalogue name or a path to an .fmu); CSV out")

@@ -78,7 +78,9 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
                                const fmi2String categories[])
 {
     ENTER(c, "fmi2SetDebugLogging", FMU_ANY_PHASE);
-    return status_of(fmu_set_debug_logging(&inst->core, "fmi2SetDebugLogging", loggingOn, nCategories, categories));
+    /* errors are logged whatever the settings */
+    return status_of(fmu_set_debug_logging(&inst->core, "fmi2SetDebugLogging", loggingOn, nCategories, categories,
+                                           FMU_LOG_ERROR));
 }
 
 static void log_refusal(const fmi2CallbackFunctions *functions, fmi2String instanceName, const char *problem,
@@ -125,8 +127,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!inst) return NULL;
     memset(inst, 0, sizeof *inst);
     inst->callbacks = *functions;
+    /* Errors and warnings whatever loggingOn says; it turns on the trace of every call. */
     if (fmu_instance_init(&inst->core, &host, instanceName,
-                          fmuType == fmi2ModelExchange ? FMU_MODEL_EXCHANGE : FMU_CO_SIMULATION, loggingOn) != 0) {
+                          fmuType == fmi2ModelExchange ? FMU_MODEL_EXCHANGE : FMU_CO_SIMULATION,
+                          FMU_LOG_ERROR | FMU_LOG_WARNING | (loggingOn ? FMU_LOG_CALLS : 0u)) != 0) {
         fmu_instance_release(&inst->core);
         functions->freeMemory(inst);
         return NULL;
@@ -188,37 +192,37 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     ENTER(c, "fmi2GetReal", AFTER_INSTANTIATION);
-    return status_of(fmu_get_values(&inst->core, "fmi2GetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES));
+    return status_of(fmu_get_values(&inst->core, "fmi2GetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES, 0, nvr));
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
     ENTER(c, "fmi2GetInteger", AFTER_INSTANTIATION);
-    return status_of(fmu_get_values(&inst->core, "fmi2GetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS));
+    return status_of(fmu_get_values(&inst->core, "fmi2GetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS, 0, nvr));
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     ENTER(c, "fmi2GetBoolean", AFTER_INSTANTIATION);
-    return status_of(fmu_get_values(&inst->core, "fmi2GetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS));
+    return status_of(fmu_get_values(&inst->core, "fmi2GetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS, 0, nvr));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
     ENTER(c, "fmi2SetReal", BEFORE_TERMINATION);
-    return status_of(fmu_set_values(&inst->core, "fmi2SetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES));
+    return status_of(fmu_set_values(&inst->core, "fmi2SetReal", FMU_REAL, vr, nvr, value, FMU_DOUBLES, 0, nvr));
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
     ENTER(c, "fmi2SetInteger", BEFORE_TERMINATION);
-    return status_of(fmu_set_values(&inst->core, "fmi2SetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS));
+    return status_of(fmu_set_values(&inst->core, "fmi2SetInteger", FMU_INTEGER, vr, nvr, value, FMU_INTS, 0, nvr));
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
     ENTER(c, "fmi2SetBoolean", BEFORE_TERMINATION);
-    return status_of(fmu_set_values(&inst->core, "fmi2SetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS));
+    return status_of(fmu_set_values(&inst->core, "fmi2SetBoolean", FMU_BOOLEAN, vr, nvr, value, FMU_INTS, 0, nvr));
 }
 
 /* No variable of any vesselfmu FMU is a String. */

@@ -21,8 +21,7 @@
 
 /* ---- log categories ---- */
 
-/* Errors and warnings are logged whatever the settings; logCalls traces every FMI call. */
-enum { LOG_ERROR = 1u << 0, LOG_WARNING = 1u << 1, LOG_CALLS = 1u << 2 };
+/* logStatusError and logStatusWarning carry errors and warnings, logCalls traces every FMI call. */
 enum { CATEGORY_ERROR, CATEGORY_WARNING, CATEGORY_CALLS };
 const char *const fmu_log_category_names[FMU_N_LOG_CATEGORIES] = {"logStatusError", "logStatusWarning", "logCalls"};
 
@@ -115,7 +114,7 @@ fmu_status fmu_error(fmu_instance *inst, const char *function, const char *forma
     /* Every error leaves the instance in the FMI error state: only a reset, a restored FMU state
      * or freeing the instance continues from here (FMI 2.0 section 2.1.3). */
     clock_of(inst)->phase = FMU_ERROR_STATE;
-    emit(inst, FMU_ERROR, CATEGORY_ERROR, line);
+    if (inst->log_categories & FMU_LOG_ERROR) emit(inst, FMU_ERROR, CATEGORY_ERROR, line);
     return FMU_ERROR;
 }
 
@@ -126,7 +125,7 @@ fmu_status fmu_warning(fmu_instance *inst, fmu_status status, const char *functi
     va_start(args, format);
     format_line(line, function, format, args);
     va_end(args);
-    if (inst->log_categories & LOG_WARNING) emit(inst, status, CATEGORY_WARNING, line);
+    if (inst->log_categories & FMU_LOG_WARNING) emit(inst, status, CATEGORY_WARNING, line);
     return status;
 }
 
@@ -134,7 +133,7 @@ void fmu_log_call(fmu_instance *inst, const char *format, ...)
 {
     char message[1024];
     va_list args;
-    if (!(inst->log_categories & LOG_CALLS)) return;
+    if (!(inst->log_categories & FMU_LOG_CALLS)) return;
     va_start(args, format);
     vsnprintf(message, sizeof message, format, args);
     va_end(args);
@@ -152,7 +151,7 @@ void fmu_fail(fmu_diagnostics *diagnostics, const char *format, ...)
 }
 
 fmu_status fmu_set_debug_logging(fmu_instance *inst, const char *function, int logging_on, size_t n_categories,
-                                 const char *const categories[])
+                                 const char *const categories[], unsigned always)
 {
     size_t i, k;
     unsigned mask = 0;
@@ -171,7 +170,7 @@ fmu_status fmu_set_debug_logging(fmu_instance *inst, const char *function, int l
     }
     if (logging_on) inst->log_categories |= mask;
     else inst->log_categories &= ~mask;
-    inst->log_categories |= LOG_ERROR;
+    inst->log_categories |= always;
     return status;
 }
 
@@ -614,14 +613,14 @@ static int block_unreachable(fmu_instance *inst, const char *function, unsigned 
 /* ---- life cycle ---- */
 
 int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name, fmu_interface interface,
-                      int log_calls)
+                      unsigned log_categories)
 {
     const fmu_model *model = &fmu_model_definition;
     size_t work_doubles, name_length, i;
     inst->model = model;
     inst->host = host;
     inst->interface = interface;
-    inst->log_categories = LOG_ERROR | LOG_WARNING | (log_calls ? LOG_CALLS : 0u);
+    inst->log_categories = log_categories;
     layout(inst);
     name_length = strlen(name) + 1;
     work_doubles = WORK_OUTPUTS * model->n_states + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1 +
@@ -734,34 +733,95 @@ static fmu_status bring_up_to_date(fmu_instance *inst, const char *function)
     return FMU_OK;
 }
 
-fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
-                          void *values, fmu_storage storage)
+/* FMI 3.0 names its independent variable, the time, by value reference 0 (no table variable has it). */
+#define TIME_VALUE_REFERENCE 0u
+#define NOT_COUNTED ((size_t)-1)
+
+/* The length of the name of the FMI 3.0 array whose first element is `var` (MA of MA[1,1]); of a scalar, its
+ * whole name. */
+static int array_name_length(const fmu_variable *var) { return (int)strcspn(var->name, "["); }
+
+/* The values the variables `vr` of `type` take, checked: in FMI 2.0 (arrays = 0) a value reference names one
+ * scalar; in FMI 3.0 (arrays = 1) a scalar or a whole array (by the value reference of its first element,
+ * its other elements being no variables), or the time (0, when reading). NOT_COUNTED after logging why a
+ * reference is refused. */
+static size_t count_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
+                           int arrays, int reading)
 {
-    size_t i;
+    size_t i, total = 0;
+    for (i = 0; i < nvr; i++) {
+        const fmu_variable *var, *first;
+        if (arrays && vr[i] == TIME_VALUE_REFERENCE && type == FMU_REAL) {
+            if (!reading) {
+                fmu_error(inst, function, "time (value reference 0) is the independent variable: it is not set "
+                          "but moved by the master's steps and times");
+                return NOT_COUNTED;
+            }
+            total++;
+            continue;
+        }
+        if (!(var = lookup(inst, function, vr[i], type))) return NOT_COUNTED;
+        if (arrays && var->elements == 0) {
+            for (first = var; first > inst->model->variables && first->elements == 0; first--) continue;
+            fmu_error(inst, function, "value reference %u is the element %s of the array %.*s, which FMI 3.0 names by "
+                      "the value reference of its first element, %u", vr[i], var->name, array_name_length(first),
+                      first->name, first->value_reference);
+            return NOT_COUNTED;
+        }
+        total += arrays ? var->elements : 1;
+    }
+    return total;
+}
+
+/* The number of values the caller's array holds must be the number the variables take (FMI 3.0 nValues). */
+static fmu_status check_value_count(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
+                                    size_t total, size_t n_values)
+{
+    const fmu_variable *one = nvr == 1 ? find_variable(inst, vr[0]) : NULL;
+    if (total == n_values) return FMU_OK;
+    if (one)
+        return fmu_error(inst, function, "nValues = %lu, but %.*s takes %lu values", (unsigned long)n_values,
+                         array_name_length(one), one->name, (unsigned long)total);
+    return fmu_error(inst, function, "nValues = %lu, but the %lu variables named take %lu values",
+                     (unsigned long)n_values, (unsigned long)nvr, (unsigned long)total);
+}
+
+fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
+                          void *values, fmu_storage storage, int arrays, size_t n_values)
+{
+    size_t i, j, k, total;
     int derivatives_known = 0;
     fmu_status status;
     REQUIRE_ARRAY(vr, nvr, function);
-    REQUIRE_ARRAY(values, nvr, function);
     /* The references first: a call that names no variable of its type is an error whatever the state. */
-    for (i = 0; i < nvr; i++)
-        if (!lookup(inst, function, vr[i], type)) return FMU_ERROR;
+    if ((total = count_values(inst, function, type, vr, nvr, arrays, 1)) == NOT_COUNTED) return FMU_ERROR;
+    if (arrays && check_value_count(inst, function, vr, nvr, total, n_values) != FMU_OK) return FMU_ERROR;
+    REQUIRE_ARRAY(values, total, function);
     if ((status = bring_up_to_date(inst, function)) != FMU_OK) return status;
-    for (i = 0; i < nvr; i++) {
-        const fmu_variable *var = find_variable(inst, vr[i]);
-        const void *p;
-        if (var->section == FMU_SECTION_DERIVATIVES) {
-            /* computed once for all the derivatives a call reads */
-            if (!derivatives_known &&
-                (status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK)
-                return status;
-            derivatives_known = 1;
-            p = (const unsigned char *)inst->scratch_derivatives + var->offset;
-        } else {
-            p = location(inst, var);
+    for (i = 0, k = 0; i < nvr; i++) {
+        const fmu_variable *var;
+        if (arrays && vr[i] == TIME_VALUE_REFERENCE && type == FMU_REAL) {
+            ((double *)values)[k++] = clock_of(inst)->time;
+            continue;
         }
-        if (storage == FMU_DOUBLES) ((double *)values)[i] = *(const double *)p;
-        else if (storage == FMU_INTS) ((int *)values)[i] = *(const int *)p;
-        else ((unsigned char *)values)[i] = (unsigned char)(*(const int *)p != 0);
+        var = find_variable(inst, vr[i]);
+        for (j = 0; j < (arrays ? var->elements : 1u); j++, k++) {
+            const fmu_variable *element = var + j; /* an array's elements follow its first in the table */
+            const void *p;
+            if (element->section == FMU_SECTION_DERIVATIVES) {
+                /* computed once for all the derivatives a call reads */
+                if (!derivatives_known &&
+                    (status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK)
+                    return status;
+                derivatives_known = 1;
+                p = (const unsigned char *)inst->scratch_derivatives + element->offset;
+            } else {
+                p = location(inst, element);
+            }
+            if (storage == FMU_DOUBLES) ((double *)values)[k] = *(const double *)p;
+            else if (storage == FMU_INTS) ((int *)values)[k] = *(const int *)p;
+            else ((unsigned char *)values)[k] = (unsigned char)(*(const int *)p != 0);
+        }
     }
     return FMU_OK;
 }
@@ -771,39 +831,50 @@ static int given_int(const void *values, fmu_storage storage, size_t i)
     return storage == FMU_INTS ? ((const int *)values)[i] : (int)((const unsigned char *)values)[i];
 }
 
-fmu_status fmu_set_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
-                          const void *values, fmu_storage storage)
+/* Whether `value`, the k-th of a set, may be given to `element` in phase p; if not, logs why. */
+static fmu_status judge_value(fmu_instance *inst, const char *function, const fmu_variable *element, fmu_type type,
+                              const void *values, fmu_storage storage, size_t k, int p)
 {
-    size_t i;
-    int p;
-    REQUIRE_ARRAY(vr, nvr, function);
-    REQUIRE_ARRAY(values, nvr, function);
-    p = clock_of(inst)->phase;
-    /* All references are checked before any value is taken, so a refused call changes nothing. */
-    for (i = 0; i < nvr; i++) {
-        const fmu_variable *var = lookup(inst, function, vr[i], type);
-        if (!var) return FMU_ERROR;
-        if (!settable(var, p))
-            return fmu_error(inst, function, "%s %s %s cannot be set in state %s", variability_name(var->variability),
-                             causality_name(var->causality), var->name, phase_name(inst, p));
-        if (type == FMU_BOOLEAN) {
-            const int b = given_int(values, storage, i);
-            if (b != 0 && b != 1)
-                return fmu_error(inst, function, "%s = %d is not %s", var->name, b, inst->host->boolean_values);
-        }
-        /* An input is used as it is by the next step: it is judged where it enters. So is a state that
-         * Model Exchange sets in Continuous-Time Mode, as fmu_set_continuous_states judges it. */
-        if (var->causality == FMU_INPUT) {
-            const double value = type == FMU_REAL ? ((const double *)values)[i] : (double)given_int(values, storage, i);
-            if (!value_allowed(var, value)) return refuse_value(inst, function, var, value);
-        } else if (p == FMU_CONTINUOUS_TIME && !isfinite(((const double *)values)[i])) {
-            return fmu_error(inst, function, "the state %s = %g is not finite", var->name, ((const double *)values)[i]);
-        }
+    if (!settable(element, p))
+        return fmu_error(inst, function, "%s %s %s cannot be set in state %s", variability_name(element->variability),
+                         causality_name(element->causality), element->name, phase_name(inst, p));
+    if (type == FMU_BOOLEAN) {
+        const int b = given_int(values, storage, k);
+        if (b != 0 && b != 1)
+            return fmu_error(inst, function, "%s = %d is not %s", element->name, b, inst->host->boolean_values);
     }
-    for (i = 0; i < nvr; i++) {
+    /* An input is used as it is by the next step: it is judged where it enters. So is a state that Model
+     * Exchange sets in Continuous-Time Mode, as fmu_set_continuous_states judges it. */
+    if (element->causality == FMU_INPUT) {
+        const double value = type == FMU_REAL ? ((const double *)values)[k] : (double)given_int(values, storage, k);
+        if (!value_allowed(element, value)) return refuse_value(inst, function, element, value);
+    } else if (p == FMU_CONTINUOUS_TIME && !isfinite(((const double *)values)[k])) {
+        return fmu_error(inst, function, "the state %s = %g is not finite", element->name, ((const double *)values)[k]);
+    }
+    return FMU_OK;
+}
+
+fmu_status fmu_set_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
+                          const void *values, fmu_storage storage, int arrays, size_t n_values)
+{
+    size_t i, j, k, total;
+    const int p = clock_of(inst)->phase;
+    REQUIRE_ARRAY(vr, nvr, function);
+    if ((total = count_values(inst, function, type, vr, nvr, arrays, 0)) == NOT_COUNTED) return FMU_ERROR;
+    if (arrays && check_value_count(inst, function, vr, nvr, total, n_values) != FMU_OK) return FMU_ERROR;
+    REQUIRE_ARRAY(values, total, function);
+    /* Every value is judged before any is taken, so a refused call changes nothing. */
+    for (i = 0, k = 0; i < nvr; i++) {
         const fmu_variable *var = find_variable(inst, vr[i]);
-        if (type == FMU_REAL) *(double *)location(inst, var) = ((const double *)values)[i];
-        else *(int *)location(inst, var) = given_int(values, storage, i);
+        for (j = 0; j < (arrays ? var->elements : 1u); j++, k++)
+            if (judge_value(inst, function, var + j, type, values, storage, k, p) != FMU_OK) return FMU_ERROR;
+    }
+    for (i = 0, k = 0; i < nvr; i++) {
+        const fmu_variable *var = find_variable(inst, vr[i]);
+        for (j = 0; j < (arrays ? var->elements : 1u); j++, k++) {
+            if (type == FMU_REAL) *(double *)location(inst, var + j) = ((const double *)values)[k];
+            else *(int *)location(inst, var + j) = given_int(values, storage, k);
+        }
     }
     if (nvr > 0) inst->outputs_stale = 1;
     return FMU_OK;

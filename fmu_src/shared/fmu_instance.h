@@ -89,11 +89,17 @@ struct fmu_instance {
 
 /* ---- life cycle ---- */
 
+/* The log categories, as bits of a mask in the order of fmu_log_category_names. */
+enum { FMU_LOG_ERROR = 1u << 0, FMU_LOG_WARNING = 1u << 1, FMU_LOG_CALLS = 1u << 2 };
+#define FMU_LOG_NONE 0u
+#define FMU_LOG_ALL (FMU_LOG_ERROR | FMU_LOG_WARNING | FMU_LOG_CALLS)
+
 /* Sets up `inst` (whose memory the shim allocated and zeroed) for fmu_model_definition: allocates the data
- * block and scratch through host->allocate, applies the start values; the instance is then in
- * FMU_INSTANTIATED. Returns 0, or -1 when memory ran out (fmu_instance_release frees what was allocated). */
+ * block and scratch through host->allocate, applies the start values, logs the categories of the mask
+ * `log_categories`; the instance is then in FMU_INSTANTIATED. Returns 0, or -1 when memory ran out
+ * (fmu_instance_release frees what was allocated). */
 int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name, fmu_interface interface,
-                      int log_calls);
+                      unsigned log_categories);
 /* Frees what fmu_instance_init and the FMU states allocated, not `inst` itself. */
 void fmu_instance_release(fmu_instance *inst);
 
@@ -129,8 +135,9 @@ void fmu_log_call(fmu_instance *inst, const char *format, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+/* Turns the named categories (all of them for none) on or off; those of the mask `always` stay on. */
 fmu_status fmu_set_debug_logging(fmu_instance *inst, const char *function, int logging_on, size_t n_categories,
-                                 const char *const categories[]);
+                                 const char *const categories[], unsigned always);
 
 /* ---- the experiment and the phases ---- */
 
@@ -145,12 +152,15 @@ void fmu_reset(fmu_instance *inst);
 
 /* ---- values ---- */
 
-/* Reads or writes the variables `vr` of `type` from or into `values`, one value each. A refused set changes
- * nothing. */
+/* Reads or writes the variables `vr` of `type` from or into `values`. With arrays = 0 (FMI 2.0) every value
+ * reference names one scalar and `values` holds nvr values; with arrays = 1 (FMI 3.0) a value reference may
+ * name an array (the value reference of its first element; its other elements are no variables) or, when
+ * reading a Real, the time (0), and `values` holds n_values values, which must be as many as the variables
+ * take. A refused set changes nothing. */
 fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
-                          void *values, fmu_storage storage);
+                          void *values, fmu_storage storage, int arrays, size_t n_values);
 fmu_status fmu_set_values(fmu_instance *inst, const char *function, fmu_type type, const unsigned vr[], size_t nvr,
-                          const void *values, fmu_storage storage);
+                          const void *values, fmu_storage storage, int arrays, size_t n_values);
 /* For a type no vesselfmu variable has: FMU_ERROR naming the first value reference (FMU_OK for none). */
 fmu_status fmu_refuse_type(fmu_instance *inst, const char *function, const char *type_name, const unsigned vr[],
                            size_t nvr, const void *values);

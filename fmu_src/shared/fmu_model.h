@@ -64,6 +64,9 @@ typedef struct {
     double start;
     double min, max; /* inclusive bounds; -HUGE_VAL / HUGE_VAL when unbounded */
     int must_be_positive; /* strictly > 0, which FMI's inclusive min cannot say */
+    /* As an FMI 3.0 variable: 1 for a scalar, the element count for the first element of an array (its value
+     * reference names the array, whose elements follow in the table in row-major order), 0 for the others. */
+    unsigned elements;
 } fmu_variable;
 
 /* Integration settings every FMU exposes (declared in modelDescription/shared/common.toml). */

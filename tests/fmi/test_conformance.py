@@ -159,6 +159,20 @@ def binary_exports(platform: str, data: bytes, tmp_path: Path) -> set[str]:
     return {name.removeprefix("_") for name in exports[0]}
 
 
+def thin_binary_exports(folder: str, data: bytes, tmp_path: Path) -> set[str]:
+    """The exported C names of an FMI 3.0 binaries/ folder's binary (one architecture each), read as its system reads
+    it (raises if it cannot)."""
+    if folder == "x86_64-linux":
+        return elf_exports(data, tmp_path)
+    if folder == "x86_64-windows":
+        return binary_exports("win64", data, tmp_path)
+    dylib = read_macho(data)
+    expected = {"x86_64-darwin": "x86_64", "aarch64-darwin": "arm64"}[folder]
+    if dylib.architecture != expected:
+        raise FormatError(f"a {dylib.architecture} dylib in {folder}")
+    return {name.removeprefix("_") for name in dylib.exports}
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_archive_has_the_fmi2_layout(fmus, model):
     assert archive_problems(fmus[model]) == []

@@ -1,22 +1,43 @@
-"""The FMI 3.0 FMUs: their modelDescription.xml against the FMI 3.0 schema and fmpy's FMI 3.0 validator, and against
-the FMI 2.0 FMU's: every FMI 2.0 variable is one FMI 3.0 scalar or one element of an array, with the same value
-reference (an array's first element's, then row-major), type, causality, variability, initial and start, and the
-same continuous states and derivatives."""
+"""The FMI 3.0 FMUs (build/fmi3/<Model>.fmu).
+
+- Their modelDescription.xml against the FMI 3.0 schema and fmpy's FMI 3.0 validator, and against the FMI 2.0
+  FMU's: every FMI 2.0 variable is one FMI 3.0 scalar or one element of an array, with the same value reference (an
+  array's first element's, then row-major), type, causality, variability, initial and start, and the same
+  continuous states and derivatives.
+- The package: fmpy's validation, sources with a buildDescription.xml and without the FMI 3.0 headers, a thin binary
+  per architecture and system exporting exactly the FMI 3.0 API.
+- The behaviour: Co-Simulation bitwise the FMI 2.0 FMU's, Model Exchange integrated by fmpy's CVODE to the same
+  trajectory, arrays read and written as arrays, bad input refused with fmi3Error and the variable's name, FMU
+  states serialized in one process and continued bitwise in another.
+"""
 
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import textwrap
+import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import fmpy
 import numpy as np
 import pytest
-from conftest import MODELS, SPECS
+from conftest import MODELS, REPOSITORY, SPECS
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave, fmi3Error
 from fmpy.validation import validate_fmu
 from lxml import etree
+from test_conformance import thin_binary_exports
+from test_fmu_package import fmi3_api
+from test_model_exchange import TOLERANCE, cosimulation, experiment, moved_inputs, on_grid, scaled_error, state_names
 
 from vesselfmu.codegen import fmi3_model_description
+from vesselfmu.codegen.c_tables import standard_headers
 from vesselfmu.codegen.model_description import instantiation_token, model_description
+from vesselfmu.runner import unpack
 from vesselfmu.units import unit
 
 FMI3_XSD = Path(fmpy.__file__).resolve().parent / "schema" / "fmi3" / "fmi3ModelDescription.xsd"
@@ -169,3 +190,215 @@ def test_the_continuous_states_and_derivatives_are_those_of_the_fmi2_model_excha
 def test_the_instantiation_token_is_the_fmi2_guid(model):
     fmi2, fmi3 = generated(model)
     assert etree.fromstring(fmi3).get("instantiationToken") == etree.fromstring(fmi2).get("guid")
+
+
+# ------------------------------------------------------------------------------------------------
+# The built FMI 3.0 FMUs
+# ------------------------------------------------------------------------------------------------
+
+@contextmanager
+def fmi3_instance(fmu: Path, messages: list[str] | None = None, name: str = "fmi3") -> Iterator[tuple[FMU3Slave,
+                                                                                                       object]]:
+    """An FMI 3.0 Co-Simulation instance, its errors and warnings collected into messages (with loggingOn =
+    fmi3False an FMI 3.0 FMU logs nothing at all)."""
+    directory, md = unpack(fmu)
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=name)
+    log = messages if messages is not None else []
+    slave.instantiate(loggingOn=True, logMessage=lambda env, status, category, message: log.append(message.decode()))
+    slave.setDebugLogging(False, ["logCalls"])
+    try:
+        yield slave, md
+    finally:
+        slave.freeInstance()
+
+
+def references(md, names: list[str]) -> list[int]:
+    by_name = {v.name: v for v in md.modelVariables}
+    return [by_name[n].valueReference for n in names]
+
+
+def run3(slave: FMU3Slave, md, steps: int, t0: float = 0.0, h: float = 0.05) -> np.ndarray:
+    """Steps an initialized instance and returns every Float64 output after each step. The communication points
+    are fmpy's (t0 + k h, each step the difference to the next), so that a run matches fmpy.simulate_fmu's."""
+    outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    rows = []
+    for k in range(steps):
+        point, step = t0 + k * h, (t0 + (k + 1) * h) - (t0 + k * h)
+        event, terminate, early, reached = slave.doStep(point, step)
+        assert not (event or terminate or early) and reached == point + step
+        rows.append(slave.getFloat64(outputs))
+    return np.array(rows)
+
+
+def started3(fmu: Path, start: dict[str, list[float]] | None = None) -> tuple[FMU3Slave, object]:
+    """An instance out of initialization, with start values set (an array's as one list)."""
+    directory, md = unpack(fmu)
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="started")
+    slave.instantiate()
+    slave.enterInitializationMode(startTime=0.0)
+    for name, values in (start or {}).items():
+        slave.setFloat64(references(md, [name]), values)
+    slave.exitInitializationMode()
+    return slave, md
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_the_fmi3_fmu_passes_fmpys_validation_and_holds_what_is_generated_now(fmi3_fmus, model):
+    assert validate_fmu(str(fmi3_fmus[model])) == []
+    spec = SPECS[model]
+    with zipfile.ZipFile(fmi3_fmus[model]) as z:
+        names = set(z.namelist())
+        xml = z.read("modelDescription.xml")
+        build = etree.fromstring(z.read("sources/buildDescription.xml"))
+    assert xml == fmi3_model_description.model_description(spec, instantiation_token(spec))
+    listed = [f.get("name") for f in build.iter("SourceFile")]
+    assert {f"sources/{f}" for f in listed} == {n for n in names if n.startswith("sources/") and n.endswith(".c")}
+    shipped_headers = names & {f"sources/{h}" for h in standard_headers("fmi3")}
+    assert not shipped_headers, "FMI 3.0: the importer brings the standard's headers"
+    assert "documentation/index.html" in names
+
+
+@pytest.mark.external
+@pytest.mark.fmu_builds("every platform")
+@pytest.mark.parametrize("model", MODELS)
+def test_the_fmi3_binaries_are_one_per_architecture_and_system_exporting_the_fmi3_api(fmi3_fmus, model, tmp_path):
+    with zipfile.ZipFile(fmi3_fmus[model]) as z:
+        binaries = {n: z.read(n) for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/")}
+    suffix = {"x86_64-linux": ".so", "x86_64-windows": ".dll", "x86_64-darwin": ".dylib", "aarch64-darwin": ".dylib"}
+    assert set(binaries) == {f"binaries/{folder}/{model}{s}" for folder, s in suffix.items()}
+    for name, data in binaries.items():
+        folder = name.split("/")[1]
+        assert thin_binary_exports(folder, data, tmp_path) == fmi3_api(), name
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_the_fmi3_cosimulation_is_the_fmi2_cosimulation_to_the_bit(fmus, fmi3_fmus, model):
+    """Same inputs (each moved from its start, then stepped), same communication points: every output the same
+    number."""
+    _, md = unpack(fmus[model])
+    exp, schedule = experiment(md)
+    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
+    fmi2 = fmpy.simulate_fmu(str(fmus[model]), stop_time=exp.stop, output_interval=exp.step, input=schedule,
+                             output=outputs)
+    fmi3 = fmpy.simulate_fmu(str(fmi3_fmus[model]), stop_time=exp.stop, output_interval=exp.step, input=schedule,
+                             output=outputs)
+    assert len(fmi3) == len(fmi2)
+    for name in ["time", *outputs]:
+        assert np.array_equal(fmi3[name], fmi2[name]), name
+    assert any(np.ptp(fmi2[n]) > 0 for n in outputs), "nothing moved: the comparison would prove nothing"
+
+
+@pytest.mark.parametrize("model", [m for m in MODELS if SPECS[m].model_exchange])
+def test_fmpy_integrates_the_fmi3_model_exchange_to_the_cosimulation_trajectory(fmi3_fmus, model):
+    _, md = unpack(fmi3_fmus[model])
+    exp, schedule = experiment(md)
+    reference = cosimulation(fmi3_fmus[model], md, exp.stop, exp.step, schedule)
+    result = fmpy.simulate_fmu(str(fmi3_fmus[model]), fmi_type="ModelExchange", solver="CVode",
+                               relative_tolerance=1e-10, stop_time=exp.stop, output_interval=exp.step,
+                               input=schedule, output=state_names(md), record_events=False)
+    times = reference["time"]
+    error = scaled_error(on_grid(result, times), on_grid(reference, times), state_names(md))
+    assert max(error.values()) < TOLERANCE, error
+
+
+def test_an_array_reads_and_writes_as_one_variable(fmus, fmi3_fmus):
+    """Vessel6DOF's damping matrix D: 36 values under one value reference, row-major, alone or among scalars; set as
+    an array it gives the trajectory that its 36 FMI 2.0 scalars, set one by one, give."""
+    spec = SPECS["Vessel6DOF"]
+    start = [v.start for v in spec.variables if v.c_name == "D" and v.role == "parameter"]
+    damped = [x * 1.5 + (0.5 if i % 7 == 0 else 0.0) for i, x in enumerate(start)]  # still dissipative
+    with fmi3_instance(fmi3_fmus["Vessel6DOF"]) as (slave, md):
+        slave.enterInitializationMode(startTime=0.0)
+        vr_d, vr_m, vr_u = references(md, ["D", "m", "u"])
+        assert slave.getFloat64([vr_d], nValues=36) == start
+        assert slave.getFloat64([vr_m, vr_d, vr_u], nValues=38) == [spec.by_name()["m"].start, *start, 0.0]
+        slave.setFloat64([vr_d], damped)
+        assert slave.getFloat64([vr_d], nValues=36) == damped
+        slave.setFloat64(references(md, ["tau_u", "tau_r"]), [40.0, 3.0])
+        slave.exitInitializationMode()
+        fmi3 = run3(slave, md, 40)
+    names = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    fmi2 = fmpy.simulate_fmu(str(fmus["Vessel6DOF"]), stop_time=2.0, output_interval=0.05, output=names,
+                             start_values={**{f"D[{i // 6 + 1},{i % 6 + 1}]": x for i, x in enumerate(damped)},
+                                           "tau_u": 40.0, "tau_r": 3.0})
+    assert np.array_equal(fmi3, np.array([list(row) for row in fmi2[names][1:]]))
+    default = fmpy.simulate_fmu(str(fmus["Vessel6DOF"]), stop_time=2.0, output_interval=0.05, output=names,
+                                start_values={"tau_u": 40.0, "tau_r": 3.0})
+    assert not np.array_equal(default[names], fmi2[names]), "D made no difference: the check would prove nothing"
+
+
+@pytest.mark.parametrize(("model", "name", "values", "where"), [
+    ("Ship3DOF", "tau_r", [float("nan")], "set"),
+    ("Ship3DOF", "m", [-1.0], "exit"),
+    ("Ship3DOF", "wind_CX", [0.0] * 4 + [float("inf")] + [0.0] * 14, "exit"),
+])
+def test_bad_input_gets_fmi3_error_and_a_message_that_names_the_variable(fmi3_fmus, model, name, values, where):
+    messages: list[str] = []
+    with fmi3_instance(fmi3_fmus[model], messages) as (slave, md):
+        slave.enterInitializationMode(startTime=0.0)
+        with pytest.raises(FMICallException) as refused:
+            slave.setFloat64(references(md, [name]), values)
+            if where == "exit":
+                slave.exitInitializationMode()
+        assert refused.value.status == fmi3Error
+        assert any(name in m for m in messages), messages
+
+
+CONTINUE_IN_ANOTHER_PROCESS = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, sys.argv[1])
+    sys.path.insert(0, sys.argv[1] + "/tests")
+    sys.path.insert(0, sys.argv[1] + "/tests/fmi")
+    from test_fmi3 import run3, started3
+    slave, md = started3(sys.argv[2])
+    slave.setFMUState(slave.deserializeFMUState(open(sys.argv[3], "rb").read()))
+    sys.stdout.write(run3(slave, md, 40, t0=float(sys.argv[4])).tobytes().hex())
+""")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_a_serialized_fmi3_state_restores_in_another_process_and_continues_bitwise(fmi3_fmus, model, tmp_path):
+    _, md = unpack(fmi3_fmus[model])
+    # the inputs off their starts, so that every model moves (the state carries them to the other process)
+    slave, md = started3(fmi3_fmus[model], {name: [x] for name, x in moved_inputs(md).items()})
+    run3(slave, md, 40)
+    blob = slave.serializeFMUState(slave.getFMUState())
+    here = run3(slave, md, 40, t0=2.0)
+    slave.freeInstance()
+    (tmp_path / "state.bin").write_bytes(blob)
+    other = subprocess.run([sys.executable, "-c", CONTINUE_IN_ANOTHER_PROCESS, str(REPOSITORY), str(fmi3_fmus[model]),
+                            str(tmp_path / "state.bin"), repr(2.0)], capture_output=True, text=True, check=True)
+    assert bytes.fromhex(other.stdout) == here.tobytes()
+    assert np.ptp(here, axis=0).any(), "nothing moved after the state was taken: the check would prove nothing"
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmi3_output_derivatives_are_the_state_derivatives_where_declared(fmi3_fmus, model):
+    """maxOutputDerivativeOrder = 1 where a solver integrates the model: the outputs that are states give der(x), as
+    fmi3GetFloat64 reads it, at the state reached; another output is refused by name. A generator, which moves by
+    its exact flow, declares 0 and refuses every request."""
+    messages: list[str] = []
+    with fmi3_instance(fmi3_fmus[model], messages) as (slave, md):
+        slave.enterInitializationMode(startTime=0.0)
+        moved = moved_inputs(md)
+        if moved:
+            slave.setFloat64(references(md, list(moved)), list(moved.values()))
+        slave.exitInitializationMode()
+        run3(slave, md, 10)
+        by_name = {v.name: v for v in md.modelVariables}
+        declared = int(md.coSimulation.maxOutputDerivativeOrder or 0)
+        outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+        state_outputs = [v for v in outputs if f"der({v.name})" in by_name]
+        assert declared == (0 if SPECS[model].exact_flow else 1)
+        if declared:
+            assert state_outputs, "no output is a state: the check would prove nothing"
+            slopes = slave.getOutputDerivatives([v.valueReference for v in state_outputs], [1] * len(state_outputs))
+            assert slopes == slave.getFloat64(references(md, [f"der({v.name})" for v in state_outputs]))
+        other = next((v for v in outputs if v not in state_outputs), None)
+        for refused in ([other] if declared and other else []) + ([] if declared else outputs[:1]):
+            with pytest.raises(FMICallException):
+                slave.getOutputDerivatives([refused.valueReference], [1])
+            assert any("fmi3GetOutputDerivatives" in m and (refused.name in m or not declared) for m in messages), \
+                messages

@@ -125,6 +125,14 @@ def fmi2_api() -> set[str]:
             | fmi2_function_names("Functions for FMI2 for Model Exchange"))
 
 
+def fmi3_api() -> set[str]:
+    """Every function fmi3Functions.h declares: an FMI 3.0 binary exports them all (FMI 3.0 section 2.5)."""
+    header = (FMPY_DIR / "c-code" / "fmi3Functions.h").read_text()
+    names = set(re.findall(r"FMI3_Export\s+\w+TYPE\s+(fmi3\w+);", header))
+    assert len(names) > 50, "fmi3Functions.h declares fewer functions than FMI 3.0 has"
+    return names
+
+
 def _packaged(fmus, model: str, member: str) -> bytes:
     with zipfile.ZipFile(fmus[model]) as z:
         assert member in z.namelist(), f"{member} is not in {model}.fmu"

@@ -1,11 +1,14 @@
-"""The win64, darwin64 and linux64 binaries are what their platforms load, and the Windows one computes what Linux does.
+"""The win64, darwin64 and linux64 binaries are what their platforms load, and the Windows one computes what Linux does,
+in the FMI 2.0 FMUs and in the FMI 3.0 ones (binaries/x86_64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin).
 
 - linux64 asks for no glibc symbol version newer than the floor (GLIBC_2.17), so it loads on old distributions;
 - win64 imports only DLLs that every Windows 10 has, no MinGW runtime;
-- darwin64 is a universal binary of x86_64 and arm64 dylibs linked against libSystem only, arm64 signed;
+- darwin64 is a universal binary of x86_64 and arm64 dylibs linked against libSystem only, arm64 signed (FMI 3.0:
+  the two dylibs, one per folder);
 - the same build twice, from sources elsewhere, gives the same bytes;
-- under wine, the DLL runs a scenario (tests/c/fmi_platform_driver.c, cross-compiled for Windows) whose
-  trajectory agrees with the same driver and scenario on the Linux .so to 1e-12.
+- under wine, the DLL runs a scenario (tests/c/fmi_platform_driver.c, cross-compiled for Windows, through FMI 2.0 or
+  FMI 3.0 Co-Simulation as the binary is) whose trajectory agrees with the same driver and scenario on the Linux .so
+  to 1e-12.
 
 Wine is installed here with apt-get when missing (as build_scripts/install_dependencies.sh test does); when that
 is impossible the wine tests fail, saying so, rather than skip. The exported-symbol checks of all three
@@ -46,6 +49,7 @@ from vesselfmu.build import (
     MACOS_FLOOR,
     PLATFORM_TARGETS,
     PLATFORMS,
+    STAGE_DIRS,
     BuildError,
     resolve_platforms,
     zig_available,
@@ -58,7 +62,7 @@ pytestmark = [pytest.mark.external, pytest.mark.fmu_builds("every platform")]
 
 FMPY_C_CODE = Path(fmpy.__file__).resolve().parent / "c-code"
 DRIVER_SOURCE = REPOSITORY / "tests" / "c" / "fmi_platform_driver.c"
-DRIVER_FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-I", str(FMPY_C_CODE)]
+DRIVER_FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-isystem", str(FMPY_C_CODE)]
 N_STEPS = 200
 TOLERANCE = 1e-12  # relative to max(1, |value|)
 
@@ -67,11 +71,28 @@ TOLERANCE = 1e-12  # relative to max(1, |value|)
 WINDOWS_SYSTEM_DLL = re.compile(r"(kernel32|ucrtbase|msvcrt|api-ms-win-crt-[a-z]+-l1-1-0)\.dll", re.IGNORECASE)
 
 
-def _member(fmu: Path, model: str, platform: str) -> Path:
+# The binaries/ folder of each platform in each standard: FMI 3.0 has one per architecture (macOS: two thin dylibs
+# where FMI 2.0 has one universal binary).
+FOLDERS = {(standard, platform): target.folders(standard) for platform, target in PLATFORM_TARGETS.items()
+           for standard in ("fmi2", "fmi3")}
+SUFFIX = {folder: target.suffix for (_, platform), folders in FOLDERS.items() for folder in folders
+          for target in [PLATFORM_TARGETS[platform]]}
+
+
+def _member(fmu: Path, model: str, folder: str) -> Path:
     directory, _ = unpack(fmu)
-    path = Path(directory) / "binaries" / platform / (model + PLATFORM_TARGETS[platform].suffix)
+    path = Path(directory) / "binaries" / folder / (model + SUFFIX[folder])
     assert path.is_file(), f"{path.relative_to(directory)} is not in {fmu.name}"
     return path
+
+
+@pytest.fixture(scope="module")
+def packages(fmus, fmi3_fmus) -> dict[str, dict[str, Path]]:
+    """The FMUs of each standard, by model."""
+    return {"fmi2": fmus, "fmi3": fmi3_fmus}
+
+
+STANDARD_MODELS = [(standard, model) for standard in ("fmi2", "fmi3") for model in MODELS]
 
 
 def _run(command: list[str], **kwargs: object) -> subprocess.CompletedProcess:
@@ -101,9 +122,9 @@ def _version(name: str) -> tuple[int, ...]:
     return tuple(int(x) for x in name.removeprefix("GLIBC_").split("."))
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_linux_binary_needs_no_glibc_newer_than_the_floor(fmus, model):
-    binary = _member(fmus[model], model, "linux64")
+@pytest.mark.parametrize(("standard", "model"), STANDARD_MODELS)
+def test_linux_binary_needs_no_glibc_newer_than_the_floor(packages, standard, model):
+    binary = _member(packages[standard][model], model, FOLDERS[standard, "linux64"][0])
     versions = glibc_versions_needed(binary)
     assert versions, "no GLIBC version needed at all: the reader did not find the version-needs section"
     too_new = sorted(v for v in versions if _version(v) > _version(f"GLIBC_{GLIBC_FLOOR}"))
@@ -123,9 +144,9 @@ def test_the_glibc_check_sees_a_newer_version(tmp_path):
 # win64: imports
 # ------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("model", MODELS)
-def test_windows_dll_imports_only_windows_system_dlls(fmus, model):
-    dll = read_pe(_member(fmus[model], model, "win64").read_bytes())
+@pytest.mark.parametrize(("standard", "model"), STANDARD_MODELS)
+def test_windows_dll_imports_only_windows_system_dlls(packages, standard, model):
+    dll = read_pe(_member(packages[standard][model], model, FOLDERS[standard, "win64"][0]).read_bytes())
     assert dll.imported_dlls, "no imports read at all"
     foreign = [name for name in dll.imported_dlls if not WINDOWS_SYSTEM_DLL.fullmatch(name)]
     assert not foreign, f"{model}.dll needs DLLs that Windows does not have: {foreign}"
@@ -146,6 +167,16 @@ def test_the_pe_reader_agrees_with_binutils(fmus):
 # darwin64: a universal binary
 # ------------------------------------------------------------------------------------------------
 
+def _check_dylib(dylib, architecture: str, model: str) -> None:
+    assert dylib.architecture == architecture
+    assert dylib.filetype == MH_DYLIB
+    assert dylib.dylibs == ("/usr/lib/libSystem.B.dylib",)
+    assert dylib.install_name == f"@rpath/{model}.dylib"
+    assert dylib.minimum_os == tuple(int(x) for x in f"{MACOS_FLOOR}.0".split(".")[:3])
+    if architecture == "arm64":  # macOS on arm64 loads no unsigned code; ld64.lld signs ad hoc
+        assert dylib.code_signature
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_macos_binary_is_universal_with_x86_64_and_arm64_dylibs(fmus, model):
     path = _member(fmus[model], model, "darwin64")
@@ -153,18 +184,17 @@ def test_macos_binary_is_universal_with_x86_64_and_arm64_dylibs(fmus, model):
     slices = fat_slices(data)
     assert [s.architecture for s in slices] == ["x86_64", "arm64"]
     for s in slices:
-        dylib = read_macho(data[s.offset:s.offset + s.size])
-        assert dylib.architecture == s.architecture
-        assert dylib.filetype == MH_DYLIB
-        assert dylib.dylibs == ("/usr/lib/libSystem.B.dylib",)
-        assert dylib.install_name == f"@rpath/{model}.dylib"
-        assert dylib.minimum_os == tuple(int(x) for x in f"{MACOS_FLOOR}.0".split(".")[:3])
-        if s.architecture == "arm64":  # macOS on arm64 loads no unsigned code; ld64.lld signs ad hoc
-            assert dylib.code_signature
+        _check_dylib(read_macho(data[s.offset:s.offset + s.size]), s.architecture, model)
     if shutil.which("file"):
         description = _run(["file", "-b", str(path)]).stdout
         assert "universal binary with 2 architectures" in description, description
         assert "x86_64" in description and "arm64" in description, description
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmi3_macos_binaries_are_a_thin_dylib_per_architecture(fmi3_fmus, model):
+    for folder, architecture in (("x86_64-darwin", "x86_64"), ("aarch64-darwin", "arm64")):
+        _check_dylib(read_macho(_member(fmi3_fmus[model], model, folder).read_bytes()), architecture, model)
 
 
 def test_fat_header_round_trips():
@@ -210,19 +240,23 @@ def test_the_export_readers_see_an_extra_exported_function(tmp_path, platform):
         assert "hidden_symbol" not in exports, zig_target
 
 
-def test_a_second_build_from_sources_elsewhere_gives_the_same_bytes(fmus, tmp_path):
+@pytest.mark.parametrize("standard", ["fmi2", "fmi3"])
+def test_a_second_build_from_sources_elsewhere_gives_the_same_bytes(packages, standard, tmp_path):
     """Nothing of the build's paths or time gets into a binary: the staged sources copied to another folder
     compile, for every target, to the very bytes in the FMU."""
     model = MODELS[-1]
-    _, md = unpack(fmus[model])
-    sources = shutil.copytree(BUILD_DIR / "stage" / model / "sources", tmp_path / "elsewhere" / "sources")
+    fmu = packages[standard][model]
+    _, md = unpack(fmu)
+    sources = shutil.copytree(STAGE_DIRS[standard] / model / "sources", tmp_path / "elsewhere" / "sources")
     c_sources = md.buildConfigurations[0].sourceFileSets[0].sourceFiles  # in the build's order, which links
     assert sorted(c_sources) == sorted(f.name for f in sources.glob("*.c"))
-    for platform, target in PLATFORM_TARGETS.items():
+    for target in PLATFORM_TARGETS.values():
         name = model + target.suffix
-        slices = [zig_compile(sources, c_sources, t, target.flags, name) for t in target.zig_targets]
-        again = slices[0] if len(slices) == 1 else fat_macho(slices)
-        assert again == _member(fmus[model], model, platform).read_bytes(), platform
+        slices = [zig_compile(sources, c_sources, t, target.flags, name, standard) for t in target.zig_targets]
+        folders = target.folders(standard)
+        again = slices if len(folders) > 1 else [slices[0] if len(slices) == 1 else fat_macho(slices)]
+        for folder, data in zip(folders, again, strict=True):
+            assert data == _member(fmu, model, folder).read_bytes(), folder
 
 
 # ------------------------------------------------------------------------------------------------
@@ -335,8 +369,9 @@ def drivers() -> dict[str, Path]:
 def scenario_arguments(md: fmpy.model_description.ModelDescription) -> list[str]:
     """guid, steps, step size, every Real input moved off its start value (once more halfway; an FMU may have
     none, a signal generator), every Real output."""
-    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
-    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    real = ("Real", "Float64")  # FMI 2.0, FMI 3.0
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in real]
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in real]
     assert outputs, "no Real output to compare"
     moves = []
     for i, v in enumerate(inputs):
@@ -350,24 +385,28 @@ def scenario_arguments(md: fmpy.model_description.ModelDescription) -> list[str]
     return [md.guid, str(N_STEPS), repr(step), ",".join(moves), ",".join(str(v.valueReference) for v in outputs)]
 
 
-def trajectory(result: subprocess.CompletedProcess, what: str) -> np.ndarray:
+def trajectory(result: subprocess.CompletedProcess, what: str, version: str = "2.0 default") -> np.ndarray:
     assert result.returncode == 0, f"{what}: exit {result.returncode}\n{result.stdout[-2000:]}\n{result.stderr}"
     lines = result.stdout.splitlines()
-    assert lines and lines[0] == "version 2.0 default", f"{what}: {lines[:1]}"
+    assert lines and lines[0] == f"version {version}", f"{what}: {lines[:1]}"
     rows = np.array([[float(x) for x in line.split()] for line in lines[1:]])
     assert rows.shape[0] == N_STEPS + 1, f"{what}: {rows.shape[0]} rows"
     return rows
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_windows_dll_under_wine_computes_what_the_linux_binary_does(fmus, wine, drivers, model):
-    _, md = unpack(fmus[model])
+@pytest.mark.parametrize(("standard", "model"), STANDARD_MODELS)
+def test_windows_dll_under_wine_computes_what_the_linux_binary_does(packages, wine, drivers, standard, model):
+    """The FMI 2.0 and the FMI 3.0 DLLs, each through its standard's Co-Simulation calls."""
+    fmu = packages[standard][model]
+    _, md = unpack(fmu)
     args = scenario_arguments(md)
-    so = _member(fmus[model], model, "linux64")
-    dll = _member(fmus[model], model, "win64")
+    so = _member(fmu, model, FOLDERS[standard, "linux64"][0])
+    dll = _member(fmu, model, FOLDERS[standard, "win64"][0])
+    version = "2.0 default" if standard == "fmi2" else "3.0"
     linux = trajectory(subprocess.run([str(drivers["linux64"]), str(so), *args], capture_output=True, text=True,
-                                      timeout=120), "linux64")
-    windows = trajectory(wine.run(windows_path(drivers["win64"]), windows_path(dll), *args), "win64 under wine")
+                                      timeout=120), "linux64", version)
+    windows = trajectory(wine.run(windows_path(drivers["win64"]), windows_path(dll), *args), "win64 under wine",
+                         version)
     moving = np.ptp(linux[:, 1:], axis=0) > 0
     assert moving.any(), "the scenario moves no output: the comparison would prove nothing"
     error = np.abs(windows - linux) / np.maximum(1.0, np.abs(linux))

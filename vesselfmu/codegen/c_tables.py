@@ -189,6 +189,9 @@ def table_source(spec: ModelSpec) -> str:
     state_index = {v.name: i for i, v in enumerate(spec.continuous_states())}
     derivative_index = {v.name: i for i, v in enumerate(spec.derivatives())}
     every = sorted([*spec.variables, *spec.local_variables], key=lambda v: v.value_reference)
+    # FMI 3.0: an array is one variable, named by its first element; its other elements are none
+    elements = {v.value_reference: (len(a.elements) if v is a.first else 0)
+                for a in array_variables(spec) for v in a.elements}
     rows = []
     for v in every:
         if v.role in ("internal", "output") and v.name in state_index:
@@ -201,7 +204,7 @@ def table_source(spec: ModelSpec) -> str:
             f'    {{"{v.name}", {v.value_reference}, {types[v.type]}, {causality[v.causality]}, '
             f"{variability[v.variability]}, {initial[v.initial]}, {where}, "
             f"{_c_double(v.start, '0.0')}, {_c_double(v.min, '-HUGE_VAL')}, {_c_double(v.max, 'HUGE_VAL')}, "
-            f"{1 if v.positive else 0}}},")
+            f"{1 if v.positive else 0}, {elements.get(v.value_reference, 1)}}},")
     sizes = {
         "FMU_SECTION_SOLVER": "sizeof(fmu_solver_settings)",
         "FMU_SECTION_PARAMETERS": f"sizeof({ident}_parameters)" if _has(spec, "parameter") else "0",

@@ -45,10 +45,12 @@ MODEL_EXCHANGE_CAPABILITIES = {"needsCompletedIntegratorStep": "true", "provides
 
 
 def cosimulation_capabilities(spec: ModelSpec) -> dict[str, str]:
-    """fmi3DoStep always completes the step it is given, has no event mode and no intermediate update."""
+    """fmi3DoStep always completes the step it is given, has no event mode and no intermediate update. A model a
+    solver integrates gives its state outputs' derivatives, as in FMI 2.0; FMI 3.0 has no input derivatives in
+    Co-Simulation (fmi2SetRealInputDerivatives has no successor)."""
     return {
         "canHandleVariableCommunicationStepSize": "true",
-        "maxOutputDerivativeOrder": "0",
+        "maxOutputDerivativeOrder": "0" if spec.exact_flow else "1",
         "providesIntermediateUpdate": "false",
         "mightReturnEarlyFromDoStep": "false",
         "canReturnEarlyAfterIntermediateUpdate": "false",

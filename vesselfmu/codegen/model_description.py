@@ -45,9 +45,11 @@ def cosimulation_capabilities(spec: ModelSpec) -> dict[str, str]:
     }
 
 
-def c_files(spec: ModelSpec) -> list[Path]:
-    """Every hand-written C file that goes into this FMU, shared layer first."""
-    files = c_tables.layer_files("fmi2")
+def c_files(spec: ModelSpec, standard: str | None = None) -> list[Path]:
+    """Every hand-written C file that goes into the standard's FMU, shared layer first; without a standard, those of
+    every standard (which the instantiation token hashes: one token for the FMI 2.0 and the FMI 3.0 FMU)."""
+    layer = [f for s in ([standard] if standard else c_tables.STANDARDS) for f in c_tables.layer_files(s)]
+    files = list(dict.fromkeys(layer))
     for source in spec.physics_sources:
         files.append(FMU_SOURCES / source)
         header = (FMU_SOURCES / source).with_suffix(".h")
@@ -57,7 +59,7 @@ def c_files(spec: ModelSpec) -> list[Path]:
 
 
 def instantiation_token(spec: ModelSpec) -> str:
-    """A hash of everything the binary and the XML are made from, formatted as a GUID."""
+    """A hash of everything the binaries and the XML are made from, formatted as a GUID."""
     digest = hashlib.sha256()
     codegen = sorted(Path(__file__).resolve().parent.glob("*.py"))
     package = Path(__file__).resolve().parent.parent
