@@ -169,7 +169,6 @@ class Run:
                 raise ManoeuvreError(f"approach = {settings.approach!r}; use 'trim' or 'initial'")
             self.n_execute = int(round(n))
             self.refs = [self.fmu.variable(n).valueReference for n in (*POSITION_HEADING, self.speed_name)]
-            self.rudder_ref = [self.fmu.variable(self.rudder.name).valueReference]
             start = {**approach_start(self.fmu, settings.speed), **settings.start_values}
             self.fmu.initialize(start)
             self.snapshot = fmi2FMUstate()
@@ -189,11 +188,11 @@ class Run:
     # ---- stepping ----
 
     def read(self) -> list[float]:
-        return list(self.fmu.raw.getReal(self.refs))
+        return self.fmu.get_reals(self.refs)
 
     def set_rudder(self, value: float, t: float | None = None) -> None:
         self.command = value
-        self.fmu.raw.setReal(self.rudder_ref, [value])
+        self.fmu.set({self.rudder.name: value})
         if t is not None:
             self.breaks.append(t)
 
