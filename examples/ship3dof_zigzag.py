@@ -26,6 +26,8 @@ sys.path.insert(0, str(REPOSITORY))
 
 from vesselfmu import plots  # noqa: E402
 from vesselfmu.harness import System  # noqa: E402
+from vesselfmu.manoeuvres.figures import zigzag as zigzag_figures  # noqa: E402
+from vesselfmu.manoeuvres.track import EventNotFound, Track  # noqa: E402
 
 FMUS = REPOSITORY / "build" / "fmus"
 STEP = 0.05  # s, communication step
@@ -80,25 +82,16 @@ def run(fmus: Path = FMUS) -> np.ndarray:
         t, order = float(leg["time"][end]), following
 
 
-def heading_overshoots(result: np.ndarray) -> list[float]:
-    """The heading's excursion beyond the switching angle after each reversal of the rudder order,
-    in degrees: the first and second overshoot angles of the zig-zag test, and so on. The extreme is
-    taken from a parabola through the three samples around the largest one. To be replaced by the
-    manoeuvre module's zig-zag figures once it is in the package."""
-    order, psi = result["rudder.delta_c"], result["ship.psi"]
-    reversals = [k for k in range(1, len(order)) if order[k] * order[k - 1] < 0.0]
-    overshoots = []
-    for a, b in zip(reversals, [*reversals[1:], len(order)], strict=False):
-        side = math.copysign(1.0, order[a - 1])  # the heading runs on to this side after the reversal
-        excursion = side * psi[a:b]
-        k = a + int(np.argmax(excursion))
-        if not a < k < b - 1:
-            break  # the heading had not come round before the record ended
-        left, peak, right = side * psi[k - 1], side * psi[k], side * psi[k + 1]
-        curvature = left - 2.0 * peak + right
-        refined = peak - (right - left) ** 2 / (8.0 * curvature) if curvature < 0.0 else peak
-        overshoots.append(math.degrees(refined - SWITCH))
-    return overshoots
+def overshoots(result: np.ndarray) -> tuple[float, float]:
+    """The first and second overshoot angles in degrees, by the manoeuvre module's zig-zag figures: the
+    heading's checks located between communication points. An order's time is that of the last row of the
+    leg before it, where the system's run that took it began."""
+    order = result["rudder.delta_c"]
+    breaks = tuple(float(result["time"][k - 1]) for k in range(1, len(order)) if order[k] != order[k - 1])
+    track = Track(result["time"], result["ship.x"], result["ship.y"], result["ship.psi"], result["ship.sog"], order,
+                  APPROACH, breaks)
+    figures = zigzag_figures(track, math.degrees(SWITCH), "starboard").figures
+    return figures["first_overshoot"], figures["second_overshoot"]
 
 
 def plot(result: np.ndarray, path: Path) -> None:
@@ -121,12 +114,13 @@ def main() -> int:
     csv, png = args.out / "ship3dof_zigzag.csv", args.out / "ship3dof_zigzag.png"
     write_csv(csv, result)
     plot(result, png)
-    overshoots = heading_overshoots(result)
-    if len(overshoots) < 2:
-        print(f"the zig-zag did not come round twice within {DURATION:g} s", file=sys.stderr)
+    try:
+        first, second = overshoots(result)
+    except EventNotFound as missing:
+        print(f"the zig-zag did not come round twice within {DURATION:g} s: {missing}", file=sys.stderr)
         return 1
-    print(f"20/20 zig-zag of CyberShip II with a rudder: first overshoot {overshoots[0]:.1f} deg, "
-          f"second {overshoots[1]:.1f} deg, mean speed {result['ship.sog'][int(APPROACH / STEP):].mean():.3f} m/s")
+    print(f"20/20 zig-zag of CyberShip II with a rudder: first overshoot {first:.1f} deg, "
+          f"second {second:.1f} deg, mean speed {result['ship.sog'][int(APPROACH / STEP):].mean():.3f} m/s")
     print(f"wrote {csv}\nwrote {png}")
     return 0
 

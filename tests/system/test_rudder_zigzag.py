@@ -32,28 +32,6 @@ def test_a_run_restarted_from_its_recorded_state_goes_on_as_the_uninterrupted_ru
     assert np.ptp(whole["ship.psi"]) > 1.0  # it turned
 
 
-def synthetic_zigzag(amplitude_deg: float) -> np.ndarray:
-    """A heading that swings as a sine of the given amplitude, 19.3 s a period, sampled every 0.2 s (so
-    that the extremes fall between samples, up to 0.016 deg above the nearest), with the rudder orders
-    the zig-zag's rule gives on it (hard over to starboard at t = 0)."""
-    time = np.arange(0.0, 100.0, 0.2)
-    psi = np.radians(amplitude_deg) * np.sin(2.0 * math.pi * time / 19.3)
-    orders, order = [], example.RUDDER
-    for heading in psi:
-        orders.append(order)
-        order = example.next_order(order, heading)
-    result = np.zeros(len(time), dtype=[("time", float), ("ship.psi", float), ("rudder.delta_c", float)])
-    result["time"], result["ship.psi"], result["rudder.delta_c"] = time, psi, orders
-    return result
-
-
-@pytest.mark.parametrize("amplitude", [30.0, 24.5])
-def test_the_overshoots_of_a_sine_heading_are_its_amplitude_less_the_switching_angle(amplitude):
-    overshoots = example.heading_overshoots(synthetic_zigzag(amplitude))
-    assert len(overshoots) == 10  # a reversal at each crossing of +-20 deg, each with its extreme
-    assert overshoots == pytest.approx([amplitude - 20.0] * 10, abs=2e-4)
-
-
 def test_the_example_runs_as_a_user_runs_it_and_reverses_at_the_switching_heading(fmus, tmp_path, monkeypatch,
                                                                                   capsys):
     monkeypatch.setattr(sys, "argv", ["ship3dof_zigzag.py", "--fmus", str(fmus["Ship3DOF"].parent),
@@ -70,8 +48,10 @@ def test_the_example_runs_as_a_user_runs_it_and_reverses_at_the_switching_headin
     for k in reversals:  # at the first communication point past 20 deg, on the side the rudder was ordered
         side = math.copysign(1.0, order[k - 1])
         assert side * psi[k - 1] > 20.0 >= side * psi[k - 2]
-    overshoots = example.heading_overshoots(result)
-    assert len(overshoots) >= 2 and all(o > 0.0 for o in overshoots)  # it comes round, past 20 deg each time
+    first, second = example.overshoots(result)
+    assert first > 0.0 and second > 0.0  # it comes round, past 20 deg each time
+    peaks = [np.max(psi[reversals[0]:reversals[1]]), -np.min(psi[reversals[1]:reversals[2]])]
+    assert [first, second] == pytest.approx([p - 20.0 for p in peaks], abs=0.05)  # between the samples' peaks
     again = example.run(fmus["Ship3DOF"].parent)
     for name in result.dtype.names:  # the same run, to the last bit
         assert np.array_equal(again[name], result[name]), name
