@@ -121,12 +121,26 @@ def unpack(path: str | Path) -> tuple[str, ModelDescription]:
     return _unpacked(str(p), p.stat().st_mtime_ns)
 
 
+def _require_fmi2_cosimulation(path: Path, description: ModelDescription) -> None:
+    """The runner and the harness drive FMI 2.0 Co-Simulation; say so, and where the model's FMU of that kind is,
+    rather than fail in fmpy's loader."""
+    if description.fmiVersion == "2.0" and description.coSimulation is not None:
+        return
+    if description.fmiVersion.startswith("3."):
+        raise FMUError(f"{path.name} is an FMI {description.fmiVersion} FMU; vesselfmu's runner and harness drive "
+                       "FMI 2.0 Co-Simulation: use the model's FMI 2.0 FMU (build/fmus/ beside build/fmi3/), or "
+                       "run this one with fmpy.simulate_fmu")
+    raise FMUError(f"{path.name} (FMI {description.fmiVersion}) has no FMI 2.0 Co-Simulation interface, which "
+                   "vesselfmu's runner and harness drive")
+
+
 class FMU:
     """One instance of a co-simulation FMU."""
 
     def __init__(self, path: str | Path, instance_name: str = "instance", *, logging_on: bool = False) -> None:
         self.path = Path(path)
         self.directory, self.description = unpack(path)
+        _require_fmi2_cosimulation(self.path, self.description)
         self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.description.modelVariables}
         self.log: list[LogRecord] = []
         self.instance_name = instance_name

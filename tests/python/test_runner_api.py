@@ -17,6 +17,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.model_description import ScalarVariable
 
+from vesselfmu.harness import System
 from vesselfmu.runner import FMU, FMUError, simulate
 
 
@@ -309,3 +310,11 @@ def test_the_extracted_fmus_are_removed_when_the_process_ends(fmus):
     assert first != second and first.parent == second.parent  # one folder of the process holds them all
     assert not first.exists() and not second.exists(), "an extracted FMU is left behind"
     assert not first.parent.exists(), f"{first.parent} is left behind"
+
+
+def test_an_fmi3_fmu_is_refused_by_name_with_the_fmi2_fmu_to_use_instead(fmi3_fmus):
+    with pytest.raises(FMUError, match=r"Ship3DOF\.fmu is an FMI 3\.0 FMU.*build/fmus/"):
+        simulate(fmi3_fmus["Ship3DOF"], stop_time=1.0)
+    with System(step_size=0.05) as system, pytest.raises(FMUError, match="FMI 3.0"):
+        system.add("ship", fmi3_fmus["Ship3DOF"])
+        system.run(1.0)
