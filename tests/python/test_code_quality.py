@@ -12,6 +12,7 @@ import pytest
 from conftest import REPOSITORY
 
 C_SOURCES = sorted((REPOSITORY / "fmu_src").rglob("*.c"))
+FMI3_SHIM = REPOSITORY / "fmu_src" / "fmi3" / "fmi3_functions.c"
 PYTHON_LAYER = sorted((REPOSITORY / "vesselfmu").rglob("*.py"))
 # The team's spec lives outside the repository, where a user who clones it has none of it: the product
 # cites docs/ instead. The names are split so that this file does not cite them itself.
@@ -38,7 +39,10 @@ def test_python_is_ruff_clean():
 def test_c_has_no_mutable_global_state_and_never_prints(path):
     text = re.sub(r"/\*.*?\*/|//[^\n]*", "", path.read_text(), flags=re.S)
     assert not re.search(r"\b(printf|puts|putchar)\s*\(|fprintf\s*\(\s*stdout", text)
-    assert not re.search(r"\b(malloc|calloc|realloc|free)\s*\(", text)  # memory comes from the host
+    allocates = re.search(r"\b(malloc|calloc|realloc|free)\s*\(", text)
+    # Memory comes from the host through the core's callbacks. FMI 3.0 gives an FMU no memory callbacks, so its
+    # shim is that host, with the C library's; no other file allocates.
+    assert bool(allocates) == (path == FMI3_SHIM), path.name
     # file-scope variables: only const tables
     depth = 0
     for line in text.splitlines():
