@@ -17,15 +17,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
-from ctypes import POINTER, c_double
-
 import fmpy
 import numpy as np
 import pytest
 from conftest import MODELS, SPECS
-from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi2 import FMU2Slave
+from model_exchange_instances import (
+    continuous_time,
+    cosimulation,
+    derivatives,
+    pointer,
+    scaled_error,
+    state_names,
+    states,
+)
 
 from vesselfmu import cross_check
 from vesselfmu.runner import unpack
@@ -33,45 +38,6 @@ from vesselfmu.runner import unpack
 ME_MODELS = [m for m in MODELS if SPECS[m].model_exchange]
 CS_ONLY = [m for m in MODELS if not SPECS[m].model_exchange]
 TOLERANCE = 1e-6  # of a state's scale
-
-
-def _pointer(a: np.ndarray) -> POINTER(c_double):
-    return a.ctypes.data_as(POINTER(c_double))
-
-
-@contextmanager
-def continuous_time(fmu, inputs: dict[str, float] | None = None) -> Iterator[tuple[FMU2Model, object]]:
-    """A Model Exchange instance of the FMU in continuous-time mode at t = 0, its inputs set."""
-    directory, md = unpack(fmu)
-    model = FMU2Model(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.modelExchange.modelIdentifier,
-                      instanceName="model-exchange")
-    model.instantiate()
-    by_name = {v.name: v for v in md.modelVariables}
-    model.setupExperiment(startTime=0.0)
-    model.enterInitializationMode()
-    for name, value in (inputs or {}).items():
-        model.setReal([by_name[name].valueReference], [value])
-    model.exitInitializationMode()
-    while model.newDiscreteStates()[0]:
-        pass
-    model.enterContinuousTimeMode()
-    try:
-        yield model, md
-    finally:
-        model.terminate()
-        model.freeInstance()
-
-
-def states(model: FMU2Model, n: int) -> np.ndarray:
-    x = np.zeros(n)
-    model.getContinuousStates(_pointer(x), n)
-    return x
-
-
-def derivatives(model: FMU2Model, n: int) -> np.ndarray:
-    dx = np.zeros(n)
-    model.getDerivatives(_pointer(dx), n)
-    return dx
 
 
 def read(fmu, variables: list) -> np.ndarray:
@@ -135,10 +101,10 @@ def test_get_derivatives_is_repeatable_and_set_states_round_trip(fmus, model):
         assert np.array_equal(derivatives(fmu, n), dx0)  # reading outputs changes nothing
 
         x1 = moved_state(md, x0)
-        fmu.setContinuousStates(_pointer(x1), n)
+        fmu.setContinuousStates(pointer(x1), n)
         assert np.array_equal(states(fmu, n), x1)  # the states set are the states read, to the bit
         derivatives(fmu, n)  # at another state (ConstantBearingGuidance's integral does not depend on itself)
-        fmu.setContinuousStates(_pointer(x0), n)
+        fmu.setContinuousStates(pointer(x0), n)
         assert np.array_equal(states(fmu, n), x0)
         assert np.array_equal(derivatives(fmu, n), dx0)  # a function of the state: no memory of x1
 
@@ -167,7 +133,7 @@ def test_the_derivative_variables_are_the_derivatives(fmus, model):
     with continuous_time(fmus[model], inputs) as (fmu, _):
         assert np.array_equal(np.array(fmu.getReal(der_refs)), derivatives(fmu, n))
         fmu.setTime(0.5)
-        fmu.setContinuousStates(_pointer(reached), n)
+        fmu.setContinuousStates(pointer(reached), n)
         assert np.array_equal(derivatives(fmu, n), in_cosimulation)
         assert np.array_equal(np.array(fmu.getReal(der_refs)), in_cosimulation)
     assert np.any(in_cosimulation != 0.0), "all derivatives 0: the comparison would prove nothing"
@@ -190,13 +156,13 @@ def test_an_output_changes_only_with_the_knowns_it_declares(fmus, model):
         for k, state in enumerate(state_variables):
             x = x0.copy()
             x[k] = moved[k]
-            fmu.setContinuousStates(_pointer(x), n)
+            fmu.setContinuousStates(pointer(x), n)
             after = read(fmu, variables)
             for u, b, a in zip(outputs, before, after, strict=True):
                 if u.variable is not state and state not in u.dependencies:
                     assert a == b, f"{u.variable.name} changed with the state {state.name}, which it does not list"
             changed_any |= bool(np.any(after != before))
-        fmu.setContinuousStates(_pointer(x0), n)
+        fmu.setContinuousStates(pointer(x0), n)
         for v in (v for v in md.modelVariables if v.causality == "input" and v.type == "Real"):
             value = float(fmu.getReal([v.valueReference])[0])
             high = float(v.max) if v.max is not None else np.inf
@@ -232,30 +198,10 @@ def experiment(md) -> tuple[cross_check.Experiment, np.ndarray | None]:
     return exp, varied_inputs(md, exp)
 
 
-def state_names(md) -> list[str]:
-    return [d.variable.derivative.name for d in md.derivatives]
-
-
 def on_grid(result: np.ndarray, times: np.ndarray) -> np.ndarray:
     """The rows of a result at the communication points (fmpy adds rows at events)."""
     index = [int(np.flatnonzero(np.isclose(result["time"], t, rtol=0, atol=1e-9))[-1]) for t in times]
     return result[index]
-
-
-def scaled_error(result: np.ndarray, reference: np.ndarray, names: list[str]) -> dict[str, float]:
-    """Each state's largest deviation from the reference, relative to its scale: its largest magnitude, or its
-    nominal value (1, which CVODE's absolute tolerance is relative to) where that is larger."""
-    return {n: float(np.max(np.abs(result[n] - reference[n])) / max(np.max(np.abs(reference[n])), 1.0))
-            for n in names}
-
-
-REFERENCE_MAX_STEP = 1e-3  # s: the Co-Simulation's RK4 substeps, fine enough to be a reference at 1e-6
-
-
-def cosimulation(fmu, md, stop: float, step: float, schedule) -> np.ndarray:
-    """The Co-Simulation trajectory of the states, RK4 at REFERENCE_MAX_STEP."""
-    return fmpy.simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=stop, output_interval=step,
-                             input=schedule, output=state_names(md), start_values={"max_step": REFERENCE_MAX_STEP})
 
 
 def cvode_error(fmu) -> dict[str, float]:
