@@ -20,10 +20,7 @@ harness run with method="jacobi". How each one differs, and what the tests check
 
 from __future__ import annotations
 
-import csv
 import re
-import shutil
-import subprocess
 import zipfile
 
 import numpy as np
@@ -35,6 +32,7 @@ from fmpy.ssp.ssd import ParameterSet
 from fmpy.ssp.ssd import read_ssd as fmpy_read_ssd
 from libcosimpy.CosimExecution import CosimExecution
 from lxml import etree
+from omsimulator import needs_omsimulator, omsimulator, read_result
 
 from vesselfmu import ssp
 from vesselfmu.harness import HarnessError, System
@@ -280,25 +278,13 @@ def test_a_start_value_of_a_type_the_harness_does_not_set_is_refused_not_written
         ssp.value_text("fast", "String")
 
 
-OMSIMULATOR = shutil.which("OMSimulator")
-
-
 def omsimulator_run(path, tmp_path) -> dict[str, np.ndarray]:
     """OMSimulator's command line on the archive: its CSV, one row per communication point, by output name."""
-    run = subprocess.run([OMSIMULATOR, str(path), f"--stopTime={STOP}", "--resultFile=result.csv",
-                          f"--tempDir={tmp_path}"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
-    log = run.stdout + run.stderr
-    assert run.returncode == 0 and "warning:" not in log and "error:" not in log, log
-    with open(tmp_path / "result.csv") as f:
-        header, *rows = list(csv.reader(f, skipinitialspace=True))
-    values = np.array(rows, dtype=float)
-    _, first = np.unique(values[:, 0], return_index=True)  # a communication time's first row
-    columns = ["time" if h == "time" else h.split(".", 2)[2] for h in header]  # <model>.<system>.<fmu>.<name>
-    return {name: values[first, j] for j, name in enumerate(columns)}
+    omsimulator([str(path), f"--stopTime={STOP}", "--resultFile=result.csv", f"--tempDir={tmp_path}"], tmp_path)
+    return read_result(tmp_path / "result.csv")
 
 
-@pytest.mark.skipif(OMSIMULATOR is None, reason="OMSimulator is not on PATH (no package installs it: build it "
-                                                "from its sources, as docs/tools.md says)")
+@needs_omsimulator
 @pytest.mark.parametrize(("step_size", "exact", "weather"), [(0.05, False, False), (0.0625, True, False),
                                                              (0.0625, True, True)])
 @pytest.mark.external
