@@ -10,9 +10,12 @@ from pathlib import Path
 
 import fmpy
 
+from vesselfmu.build import SANITIZE_DIRS, STAGE_DIRS
+
 ROOT = Path(__file__).resolve().parent.parent
 SANITIZE_DIR = ROOT / "build" / "sanitize"
 STAGE_DIR = ROOT / "build" / "stage"
+STANDARDS: tuple[str, ...] = tuple(SANITIZE_DIRS)  # "fmi2", "fmi3": each a binary and a modelDescription.xml
 C_DIR = ROOT / "tests" / "c"
 FMPY_C_CODE = Path(fmpy.__file__).resolve().parent / "c-code"
 
@@ -44,10 +47,19 @@ def compile_sanitized(sources: list[Path], output: Path, *extra: str) -> Path:
 
 
 def compile_driver(name: str, *extra: str) -> Path:
-    """tests/c/<name>.c with the shared loader tests/c/fmi_api.c, into build/sanitize/<name>."""
+    """tests/c/<name>.c with the shared loader tests/c/fmi_api.c and the calls of either standard behind one
+    interface, tests/c/fmi_standard.c, into build/sanitize/<name>."""
     SANITIZE_DIR.mkdir(parents=True, exist_ok=True)
-    sources = [(C_DIR / f"{name}.c").relative_to(ROOT), (C_DIR / "fmi_api.c").relative_to(ROOT)]
+    sources = [(C_DIR / f"{n}.c").relative_to(ROOT) for n in (name, "fmi_api", "fmi_standard")]
     return ROOT / compile_sanitized(sources, (SANITIZE_DIR / name).relative_to(ROOT), f"-I{FMPY_C_CODE}", *extra)
+
+
+def sanitized_binary(model: str, standard: str) -> Path:
+    return SANITIZE_DIRS[standard] / f"{model}.so"
+
+
+def model_description_path(model: str, standard: str) -> Path:
+    return STAGE_DIRS[standard] / model / "modelDescription.xml"
 
 
 def sanitizer_reports(stderr: str) -> list[str]:

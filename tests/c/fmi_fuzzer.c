@@ -1,5 +1,10 @@
-/* A seeded, reproducible fuzzer of the FMI 2.0 API (Co-Simulation and Model Exchange) of one vesselfmu FMU
- * binary built with AddressSanitizer and UBSan (tests/fmi/test_fuzzer.py builds it and runs it on every FMU).
+/* A seeded, reproducible fuzzer of the FMI 2.0 or FMI 3.0 API (Co-Simulation and Model Exchange) of one vesselfmu
+ * FMU binary built with AddressSanitizer and UBSan (tests/fmi/test_fuzzer.py builds it and runs it on every FMU,
+ * both standards). It tells the standard by the binary's symbols and makes every call through fmi_standard.h, so
+ * that each scenario and oracle below is written once: the FMI 2.0 names stand for the FMI 3.0 function that
+ * does the same (fmi2GetReal for fmi3GetFloat64, fmi2SetupExperiment for the experiment that
+ * fmi3EnterInitializationMode takes, fmi2LastSuccessfulTime for fmi3DoStep's lastSuccessfulTime). FMI 3.0
+ * instances are made with loggingOn = fmi3True, as its errors are logged only then.
  *
  *     fmi_fuzzer <binary.so> <variables.txt> [--seed N] [--seconds S] [--threads T] [--instances N]
  *                [--hang-seconds S] [--scenario NAME] [--replay SEED:CASE] [--trace]
@@ -12,6 +17,7 @@
  *     model_exchange <number of continuous states>      (0, or absent: Co-Simulation only)
  *     state <vr>          a continuous state of Model Exchange, in the order of the state vector
  *     derivative <vr>     the variable der(x) of a continuous state
+ *     array <vr> <n>      FMI 3.0: the variable of <vr> is an array of n elements (<vr> its first's)
  *
  * The run is a series of cases. Case k of seed s runs from its own random stream, derived from (s, k)
  * alone, so `--replay s:k` repeats it call for call (with --trace, printing every call). Each of
@@ -30,22 +36,29 @@
  *   model_exchange  random legal and illegal call sequences of the Model Exchange state machine (event
  *                and continuous-time mode, times, states of the right and the wrong length, NaN states,
  *                step events, FMU states), stepped by an Euler solver of the fuzzer's own
+ *   quiet        FMI 3.0: a sequence on instances made with loggingOn = fmi3False (in FMI 2.0, a sequence)
+ *
+ * In every scenario, FMI 3.0 also gets arrays as a whole (nValues the element count), with a wrong nValues,
+ * and by the value reference of an element other than the first (refused), and the functions no vesselfmu FMU
+ * provides and the types no variable has (Float32 ... UInt64, String, Binary, Clock: refused).
  *
  * Oracles (each violation is a finding, printed with its reproducer and the last calls of its case):
  *   - no sanitizer report, no crash (the sanitizer's death callback prints the cases that were running);
  *   - no hang: a call still running after --hang-seconds of wall time ends the run; a call that takes
  *     more than a second of its thread's CPU time is a finding (a DoStep of the default step must never);
- *   - every status is fmi2OK, fmi2Warning, fmi2Discard or fmi2Error; a call the state machine or its
- *     arguments forbid returns fmi2Error; fmi2Error comes with a logged line that names the function,
- *     and fmi2OK with none;
- *   - a call that returns fmi2OK never leaves NaN or Inf in an output (after initialization every
+ *   - every status is OK, Warning, Discard or Error; a call the state machine or its
+ *     arguments forbid returns Error; Error comes with a logged line that names the function,
+ *     and OK with none;
+ *   - a call that returns OK never leaves NaN or Inf in an output (after initialization every
  *     output; before it, the outputs the FMU calculates);
  *   - what the layer serialized it deserializes again, in the same and in another instance, and the
  *     restored instance reads back the values it had;
- *   - fmi2LastSuccessfulTime is t + h, later than t, after a DoStep(t, h) that returned fmi2OK;
- *   - Model Exchange: fmi2GetDerivatives gives the same bits twice at one state, finite when fmi2OK;
+ *   - fmi2LastSuccessfulTime is t + h, later than t, after a DoStep(t, h) that returned OK;
+ *   - Model Exchange: fmi2GetDerivatives gives the same bits twice at one state, finite when OK;
  *     fmi2GetContinuousStates gives back what fmi2SetContinuousStates set; nominals are positive;
  *   - an FMU state is refused by an instance that did not make it;
+ *   - FMI 3.0: an instance made with loggingOn = fmi3False, and not given fmi3SetDebugLogging, never calls
+ *     logMessage (FMI 3.0 section 2.3.1);
  *   - instances do not disturb one another.
  *
  * Output: a block per finding, "FINDING <n> [<oracle>] ...", then the last line
@@ -68,7 +81,7 @@
 
 #include <sanitizer/common_interface_defs.h>
 
-#include "fmi_api.h"
+#include "fmi_standard.h"
 
 /* ---- what the fuzzer knows of the serialized state (fmu_src/shared/fmu_instance.c): header, clock, checksum ---- */
 
@@ -103,7 +116,7 @@ enum { PARAMETER, INPUT, OUTPUT, LOCAL };
 
 typedef struct {
     char name[96];
-    fmi2ValueReference vr;
+    unsigned vr;
     char type; /* 'R', 'I' or 'B' */
     int causality;
     int exact; /* initial="exact": a start value that may be set before initialization ends */
@@ -111,6 +124,7 @@ typedef struct {
     long offset; /* byte offset in the serialized state, -1 where not found */
     int state;      /* a continuous state of Model Exchange */
     int derivative; /* der(x) of one: computed when read */
+    size_t count;   /* its values: an FMI 3.0 array's elements (named by the first's value reference), else 1 */
 } variable;
 
 typedef struct {
@@ -118,21 +132,24 @@ typedef struct {
     double default_step, start_time;
     variable *v;
     size_t n;
-    fmi2ValueReference *reals; /* every Real, in table order */
+    unsigned *reals; /* every Real, in table order */
     size_t n_reals;
-    fmi2ValueReference *outputs; /* every Real output */
-    int *output_exact;
+    const variable **real_value; /* the variable of each value the Reals take, n_real_values of them */
+    size_t n_real_values;
+    unsigned *outputs; /* every Real output */
     size_t n_outputs;
+    const variable **output_value; /* the variable of each value the outputs take */
+    size_t n_output_values;
     size_t *inputs, n_inputs;         /* indices of the Real inputs */
     size_t *parameters, n_parameters; /* indices of the Real and Integer parameters */
     long seed, solver, max_step, rtol, atol; /* indices of these parameters, or -1 */
-    fmi2ValueReference unknown_vr;   /* a value reference no variable has */
+    unsigned unknown_vr;   /* a value reference no variable has */
     size_t state_size;               /* of a serialized state */
     size_t nx;                       /* continuous states of Model Exchange; 0: Co-Simulation only */
 } model;
 
 static model M;
-static fmi2_api F;
+static const fmi_standard *S; /* the standard of the binary: its calls and their names */
 static const char *program_path = "fmi_fuzzer", *binary_path, *variables_path;
 static double hang_seconds = 120.0;
 static int only_scenario = -1; /* --scenario: every case runs this one */
@@ -179,13 +196,15 @@ typedef struct {
     int id;
     pthread_t thread;
     clockid_t cpu_clock;
-    fmi2CallbackFunctions callbacks;
+    fmi_host host; /* its log lines come to logger() */
     uint64_t seed;
     unsigned long case_index;
     const char *scenario;
     int echo; /* print every call as it is made (--trace) */
     /* the logger's view */
     int errors;
+    unsigned long lines; /* every line logged */
+    int quiet;           /* the case's instances have logging off: the FMU must log nothing at all (FMI 3.0) */
     char last_error[1024];
     /* the last calls of the running case, a ring; and the call in progress, for the watchdog */
     pthread_mutex_t lock;
@@ -265,22 +284,15 @@ static void finding(worker *w, const char *oracle, const char *format, ...)
     pthread_mutex_unlock(&w->lock);
 }
 
-static void logger(fmi2ComponentEnvironment environment, fmi2String instance_name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...)
+static void logger(void *environment, fmi_status status, const char *text)
 {
     worker *w = (worker *)environment;
-    char text[1024];
-    va_list args;
-    (void)instance_name;
-    (void)category;
-    va_start(args, message);
-    vsnprintf(text, sizeof text, message ? message : "(null message)", args);
-    va_end(args);
-    if (status == fmi2Error || status == fmi2Fatal) {
+    w->lines++;
+    if (status == FMI_ERROR || status == FMI_FATAL) {
         w->errors++;
         snprintf(w->last_error, sizeof w->last_error, "%s", text);
     }
-    if (w->echo) printf("      log %s: %s\n", fmi2_status_name(status), text);
+    if (w->echo) printf("      log %s: %s\n", fmi_status_name(S, status), text);
 }
 
 /* ---- one FMI call: traced, timed, and judged ---- */
@@ -291,6 +303,7 @@ typedef struct {
     worker *w;
     const char *function;
     int errors_before;
+    unsigned long lines_before;
     unsigned long line;
 } call;
 
@@ -307,6 +320,7 @@ static void begin(worker *w, call *k, const char *function, const char *format, 
     k->w = w;
     k->function = function;
     k->errors_before = w->errors;
+    k->lines_before = w->lines;
     pthread_mutex_lock(&w->lock);
     k->line = w->calls_in_case++;
     if (snprintf(w->trace[k->line % TRACE_LINES], TRACE_WIDTH, "%s(%s)", function, arguments) < 0)
@@ -327,7 +341,7 @@ static void append_to_line(worker *w, unsigned long line, const char *text)
     if (used + 1 < TRACE_WIDTH) snprintf(l + used, TRACE_WIDTH - used, "%s", text);
 }
 
-/* The end of a call whose result is not an fmi2Status (fmi2Instantiate, fmi2FreeInstance). */
+/* The end of a call whose result is not a status (instantiation, fmi2FreeInstance, fmi3FreeInstance). */
 static double end_untimed(call *k, const char *result)
 {
     worker *w = k->w;
@@ -347,33 +361,38 @@ static double end_untimed(call *k, const char *result)
     return cpu;
 }
 
-static int is_status(fmi2Status s) { return s == fmi2OK || s == fmi2Warning || s == fmi2Discard || s == fmi2Error; }
+static int is_status(fmi_status s) { return s == FMI_OK || s == FMI_WARNING || s == FMI_DISCARD || s == FMI_ERROR; }
 
-static fmi2Status end(call *k, fmi2Status status, int expectation)
+static fmi_status end(call *k, fmi_status status, int expectation)
 {
     worker *w = k->w;
     char result[64];
-    snprintf(result, sizeof result, " -> %s", fmi2_status_name(status));
+    snprintf(result, sizeof result, " -> %s", fmi_status_name(S, status));
     end_untimed(k, result);
     if (!is_status(status)) {
-        finding(w, "bad status", "%s returned %s (%d)", k->function, fmi2_status_name(status), (int)status);
+        finding(w, "bad status", "%s returned %s (%d)", k->function, fmi_status_name(S, status), (int)status);
         return status;
     }
-    if (status == fmi2Error) {
+    if (w->quiet) {
+        if (w->lines != k->lines_before)
+            finding(w, "logged with logging off", "%s called logMessage (\"%s\"), but the instance was made with "
+                    "loggingOn = fmi3False and fmi3SetDebugLogging was not called", k->function, w->last_error);
+    } else if (status == FMI_ERROR) {
         if (w->errors == k->errors_before)
-            finding(w, "silent error", "%s returned fmi2Error without logging an error", k->function);
+            finding(w, "silent error", "%s returned %s without logging an error", k->function,
+                    fmi_status_name(S, status));
         else if (!strstr(w->last_error, k->function))
-            finding(w, "error names another function", "%s returned fmi2Error; its log line \"%s\" does not name it",
-                    k->function, w->last_error);
+            finding(w, "error names another function", "%s returned %s; its log line \"%s\" does not name it",
+                    k->function, fmi_status_name(S, status), w->last_error);
     } else if (w->errors != k->errors_before) {
         finding(w, "error logged on success", "%s returned %s but logged the error \"%s\"", k->function,
-                fmi2_status_name(status), w->last_error);
+                fmi_status_name(S, status), w->last_error);
     }
-    if (expectation == MUST_FAIL && status != fmi2Error)
-        finding(w, "forbidden call accepted", "%s returned %s where the standard asks for fmi2Error", k->function,
-                fmi2_status_name(status));
-    if (expectation == MUST_OK && status != fmi2OK)
-        finding(w, "legal call refused", "%s returned %s (log: \"%s\")", k->function, fmi2_status_name(status),
+    if (expectation == MUST_FAIL && status != FMI_ERROR)
+        finding(w, "forbidden call accepted", "%s returned %s where the standard asks for %s", k->function,
+                fmi_status_name(S, status), fmi_status_name(S, FMI_ERROR));
+    if (expectation == MUST_OK && status != FMI_OK)
+        finding(w, "legal call refused", "%s returned %s (log: \"%s\")", k->function, fmi_status_name(S, status),
                 w->errors != k->errors_before ? w->last_error : "");
     return status;
 }
@@ -381,20 +400,23 @@ static fmi2Status end(call *k, fmi2Status status, int expectation)
 /* ---- the fuzzer's model of each instance and of the FMU states it made ---- */
 
 typedef struct {
-    fmi2FMUstate s;
+    void *s;
     int phase, initialized, stop_defined;
     double time, stop;
     double *values; /* every Real as read right after the state was taken, or NULL */
 } state_record;
 
 typedef struct {
-    fmi2Component c;
+    void *c;
     char label;
     int me; /* instantiated for Model Exchange */
     int phase;
     int initialized; /* left fmi2ExitInitializationMode since the last reset: every output is computed */
     int stop_defined;
     double time, stop;
+    /* FMI 3.0: the experiment the next fmi3EnterInitializationMode starts, as setup() chose it */
+    int experiment_stop_defined;
+    double experiment_start, experiment_stop;
     state_record states[MAX_STATES];
     int n_states;
 } instance;
@@ -435,12 +457,12 @@ static int in_phase(const instance *in, int allowed)
     return (in->phase & allowed) ? EITHER : MUST_FAIL;
 }
 
-static void after(instance *in, fmi2Status status)
+static void after(instance *in, fmi_status status)
 {
-    if (status == fmi2Error) in->phase = ERROR_STATE;
+    if (status == FMI_ERROR) in->phase = ERROR_STATE;
 }
 
-static const variable *find(fmi2ValueReference vr)
+static const variable *find(unsigned vr)
 {
     size_t i;
     for (i = 0; i < M.n; i++)
@@ -568,15 +590,19 @@ static worker *W(fuzz_case *fc) { return fc->w; }
 static int instantiate_as(fuzz_case *fc, instance *in, int me)
 {
     call k;
-    fmi2Component c;
+    void *c;
     char name[32];
     snprintf(name, sizeof name, "%c", fc->next_label);
-    begin(W(fc), &k, "fmi2Instantiate", "\"%s\", %s", name, me ? "fmi2ModelExchange" : "fmi2CoSimulation");
-    c = F.instantiate(name, me ? fmi2ModelExchange : fmi2CoSimulation, M.guid, "", &W(fc)->callbacks, fmi2False,
-                      fmi2False);
+    /* FMI 3.0 logs nothing with loggingOn = fmi3False, not even an error: on, but for the quiet cases */
+    const int logging_on = S->version == 3 && !W(fc)->quiet;
+    const char *function = S->name[me ? FMI_INSTANTIATE_MODEL_EXCHANGE : FMI_INSTANTIATE_CO_SIMULATION];
+    snprintf(name, sizeof name, "%c", fc->next_label);
+    begin(W(fc), &k, function, "\"%s\", %s, logging %s", name, me ? "Model Exchange" : "Co-Simulation",
+          logging_on ? "on" : "off");
+    c = S->instantiate(&W(fc)->host, name, me, M.guid, logging_on);
     end_untimed(&k, c ? " -> an instance" : " -> NULL");
     if (!c) {
-        finding(W(fc), "legal call refused", "fmi2Instantiate returned NULL for a valid GUID");
+        finding(W(fc), "legal call refused", "%s returned NULL for a valid instantiation token", function);
         return 0;
     }
     memset(in, 0, sizeof *in);
@@ -592,8 +618,8 @@ static void release(fuzz_case *fc, instance *in)
 {
     call k;
     int s;
-    begin(W(fc), &k, "fmi2FreeInstance", "%c", in->label);
-    F.freeInstance(in->c);
+    begin(W(fc), &k, S->name[FMI_FREE_INSTANCE], "%c", in->label);
+    S->free_instance(in->c);
     end_untimed(&k, "");
     for (s = 0; s < in->n_states; s++) free_record(&in->states[s]);
     in->n_states = 0;
@@ -616,17 +642,23 @@ static void free_instance(fuzz_case *fc, int i)
     fc->inst[i] = fc->inst[--fc->n];
 }
 
-static fmi2Status setup(fuzz_case *fc, instance *in, double start, int stop_defined, double stop)
+/* The experiment: fmi2SetupExperiment; in FMI 3.0 the arguments of the next fmi3EnterInitializationMode. */
+static fmi_status setup(fuzz_case *fc, instance *in, double start, int stop_defined, double stop)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     int expectation = in_phase(in, INSTANTIATED);
-    begin(W(fc), &k, "fmi2SetupExperiment", "%c, start %.17g, stop %s%.17g", in->label, start,
+    if (!S->setup_experiment) {
+        in->experiment_start = start;
+        in->experiment_stop_defined = stop_defined;
+        in->experiment_stop = stop;
+        return FMI_OK;
+    }
+    begin(W(fc), &k, S->name[FMI_SETUP_EXPERIMENT], "%c, start %.17g, stop %s%.17g", in->label, start,
           stop_defined ? "" : "(undefined) ", stop);
-    s = end(&k, F.setupExperiment(in->c, fmi2False, 0.0, start, stop_defined ? fmi2True : fmi2False, stop),
-            expectation);
+    s = end(&k, S->setup_experiment(in->c, start, stop_defined, stop), expectation);
     after(in, s);
-    if (s == fmi2OK) {
+    if (s == FMI_OK) {
         in->time = start;
         in->stop_defined = stop_defined;
         in->stop = stop_defined ? stop : 0.0;
@@ -636,53 +668,72 @@ static fmi2Status setup(fuzz_case *fc, instance *in, double start, int stop_defi
 
 /* A call that only moves the instance from one state to the next (`allowed`: the states it may be made in,
  * 0 for all of them). Every such function of the API has this type. */
-typedef fmi2Status phase_change(fmi2Component);
+typedef fmi_status phase_change(void *);
 
-static fmi2Status change_phase(fuzz_case *fc, instance *in, const char *function, phase_change *f, int allowed,
+static fmi_status change_phase(fuzz_case *fc, instance *in, const char *function, phase_change *f, int allowed,
                                int to)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     const int expectation = allowed ? in_phase(in, allowed) : MUST_OK;
     begin(W(fc), &k, function, "%c", in->label);
     s = end(&k, f(in->c), expectation);
     after(in, s);
-    if (s == fmi2OK) in->phase = to;
+    if (s == FMI_OK) in->phase = to;
     return s;
 }
 
-static fmi2Status enter_initialization(fuzz_case *fc, instance *in)
+static fmi_status enter_initialization(fuzz_case *fc, instance *in)
 {
-    return change_phase(fc, in, "fmi2EnterInitializationMode", F.enterInitializationMode, INSTANTIATED,
-                        INITIALIZATION);
-}
-
-static void check_outputs(fuzz_case *fc, instance *in, const char *after_what);
-
-static fmi2Status exit_initialization(fuzz_case *fc, instance *in)
-{
-    const fmi2Status s = change_phase(fc, in, "fmi2ExitInitializationMode", F.exitInitializationMode,
-                                      INITIALIZATION, in->me ? EVENT_MODE : STEP_COMPLETE);
-    if (s == fmi2OK) {
-        in->initialized = 1;
-        check_outputs(fc, in, "fmi2ExitInitializationMode");
+    call k;
+    fmi_status s;
+    const int expectation = in_phase(in, INSTANTIATED);
+    if (S->setup_experiment)
+        begin(W(fc), &k, S->name[FMI_ENTER_INITIALIZATION], "%c", in->label);
+    else
+        begin(W(fc), &k, S->name[FMI_ENTER_INITIALIZATION], "%c, start %.17g, stop %s%.17g", in->label,
+              in->experiment_start, in->experiment_stop_defined ? "" : "(undefined) ", in->experiment_stop);
+    s = end(&k, S->enter_initialization(in->c, in->experiment_start, in->experiment_stop_defined,
+                                        in->experiment_stop), expectation);
+    after(in, s);
+    if (s != FMI_OK) return s;
+    in->phase = INITIALIZATION;
+    if (!S->setup_experiment) {
+        in->time = in->experiment_start;
+        in->stop_defined = in->experiment_stop_defined;
+        in->stop = in->experiment_stop_defined ? in->experiment_stop : 0.0;
     }
     return s;
 }
 
-static fmi2Status terminate(fuzz_case *fc, instance *in)
+static void check_outputs(fuzz_case *fc, instance *in, const char *after_what);
+
+static fmi_status exit_initialization(fuzz_case *fc, instance *in)
 {
-    return change_phase(fc, in, "fmi2Terminate", F.terminate, RUNNING, TERMINATED);
+    const fmi_status s = change_phase(fc, in, S->name[FMI_EXIT_INITIALIZATION], S->exit_initialization,
+                                      INITIALIZATION, in->me ? EVENT_MODE : STEP_COMPLETE);
+    if (s == FMI_OK) {
+        in->initialized = 1;
+        check_outputs(fc, in, S->name[FMI_EXIT_INITIALIZATION]);
+    }
+    return s;
 }
 
-static fmi2Status reset(fuzz_case *fc, instance *in)
+static fmi_status terminate(fuzz_case *fc, instance *in)
 {
-    const fmi2Status s = change_phase(fc, in, "fmi2Reset", F.reset, 0, INSTANTIATED);
-    if (s == fmi2OK) {
+    return change_phase(fc, in, S->name[FMI_TERMINATE], S->terminate, RUNNING, TERMINATED);
+}
+
+static fmi_status reset(fuzz_case *fc, instance *in)
+{
+    const fmi_status s = change_phase(fc, in, S->name[FMI_RESET], S->reset, 0, INSTANTIATED);
+    if (s == FMI_OK) {
         in->initialized = 0;
         in->time = 0.0;
         in->stop_defined = 0;
         in->stop = 0.0;
+        in->experiment_start = in->experiment_stop = 0.0;
+        in->experiment_stop_defined = 0;
     }
     return s;
 }
@@ -692,34 +743,34 @@ static void check_outputs(fuzz_case *fc, instance *in, const char *after_what)
 {
     double *y;
     call k;
-    fmi2Status s;
+    fmi_status s;
     size_t i;
     int expectation;
     if (M.n_outputs == 0 || !(in->phase & (INITIALIZATION | RUNNING | TERMINATED | ERROR_STATE))) return;
     /* Pure reads after initialization; in Initialization Mode a read computes the outputs, which may fail, and
      * so in Model Exchange at the states and inputs the master set. */
     expectation = in->phase == INITIALIZATION || in->me ? EITHER : MUST_OK;
-    y = (double *)malloc(M.n_outputs * sizeof(double));
+    y = (double *)malloc(M.n_output_values * sizeof(double));
     if (!y) return;
-    begin(W(fc), &k, "fmi2GetReal", "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
-    s = end(&k, F.getReal(in->c, M.outputs, M.n_outputs, y), expectation);
+    begin(W(fc), &k, S->name[FMI_GET_REAL], "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
+    s = end(&k, S->get_real(in->c, M.outputs, M.n_outputs, y, M.n_output_values), expectation);
     after(in, s);
-    if (s == fmi2OK)
-        for (i = 0; i < M.n_outputs; i++) {
-            const variable *v = find(M.outputs[i]);
-            if (!isfinite(y[i]) && (in->initialized || !M.output_exact[i])) {
-                finding(W(fc), "non-finite output", "output %s = %g read with fmi2OK (instance %c, %s, after %s)",
-                        v ? v->name : "?", y[i], in->label, phase_name(in->phase), after_what);
+    if (s == FMI_OK)
+        for (i = 0; i < M.n_output_values; i++) {
+            const variable *v = M.output_value[i];
+            if (!isfinite(y[i]) && (in->initialized || !v->exact)) {
+                finding(W(fc), "non-finite output", "output %s = %g read with OK (instance %c, %s, after %s)",
+                        v->name, y[i], in->label, phase_name(in->phase), after_what);
                 break;
             }
         }
     free(y);
 }
 
-static fmi2Status do_step(fuzz_case *fc, instance *in, double t, double h)
+static fmi_status do_step(fuzz_case *fc, instance *in, double t, double h)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     double last = NAN;
     int expectation = in_phase(in, STEP_COMPLETE);
     const double tolerance = 1e-6 * (1.0 + fabs(in->time));
@@ -727,31 +778,33 @@ static fmi2Status do_step(fuzz_case *fc, instance *in, double t, double h)
         if (!(h > 0.0) || !isfinite(h) || !isfinite(t) || !(fabs(t - in->time) <= tolerance)) expectation = MUST_FAIL;
         else if (in->stop_defined && t + h > in->stop + 1e-9 * (1.0 + fabs(in->stop))) expectation = MUST_FAIL;
     }
-    begin(W(fc), &k, "fmi2DoStep", "%c, %.17g, %.17g", in->label, t, h);
-    s = end(&k, F.doStep(in->c, t, h, fmi2False), expectation);
+    begin(W(fc), &k, S->name[FMI_DO_STEP], "%c, %.17g, %.17g", in->label, t, h);
+    s = end(&k, S->do_step(in->c, t, h, &last), expectation);
     after(in, s);
-    if (s != fmi2OK) return s;
-    begin(W(fc), &k, "fmi2GetRealStatus", "%c, fmi2LastSuccessfulTime", in->label);
-    s = end(&k, F.getRealStatus(in->c, fmi2LastSuccessfulTime, &last), MUST_OK);
-    after(in, s);
-    if (s == fmi2OK && !(last == t + h && last > t))
+    if (s != FMI_OK) return s;
+    if (S->get_last_successful_time) {
+        begin(W(fc), &k, S->name[FMI_GET_REAL_STATUS], "%c, fmi2LastSuccessfulTime", in->label);
+        s = end(&k, S->get_last_successful_time(in->c, &last), MUST_OK);
+        after(in, s);
+    }
+    if (s == FMI_OK && !(last == t + h && last > t))
         finding(W(fc), "time stands still",
-                "fmi2DoStep(%.17g, %.17g) returned fmi2OK, but fmi2LastSuccessfulTime is %.17g (t + h = %.17g)", t,
-                h, last, t + h);
+                "%s(%.17g, %.17g) returned OK, but the last successful time is %.17g (t + h = %.17g)",
+                S->name[FMI_DO_STEP], t, h, last, t + h);
     in->time = t + h;
-    check_outputs(fc, in, "fmi2DoStep");
-    return fmi2OK;
+    check_outputs(fc, in, S->name[FMI_DO_STEP]);
+    return FMI_OK;
 }
 
 /* The Real outputs into y, read as a step left them (1 if they could be). */
 static int read_outputs(fuzz_case *fc, instance *in, double *y)
 {
     call k;
-    fmi2Status s;
-    begin(W(fc), &k, "fmi2GetReal", "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
-    s = end(&k, F.getReal(in->c, M.outputs, M.n_outputs, y), MUST_OK);
+    fmi_status s;
+    begin(W(fc), &k, S->name[FMI_GET_REAL], "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
+    s = end(&k, S->get_real(in->c, M.outputs, M.n_outputs, y, M.n_output_values), MUST_OK);
     after(in, s);
-    return s == fmi2OK;
+    return s == FMI_OK;
 }
 
 /* Every Real value, as it reads now (NULL if it cannot be read in this state). */
@@ -759,14 +812,14 @@ static double *read_all_reals(fuzz_case *fc, instance *in)
 {
     double *values;
     call k;
-    fmi2Status s;
+    fmi_status s;
     if (!(in->phase & (RUNNING | TERMINATED | ERROR_STATE))) return NULL;
-    values = (double *)malloc((M.n_reals + 1) * sizeof(double));
+    values = (double *)malloc((M.n_real_values + 1) * sizeof(double));
     if (!values) return NULL;
-    begin(W(fc), &k, "fmi2GetReal", "%c, all %lu Reals", in->label, (unsigned long)M.n_reals);
-    s = end(&k, F.getReal(in->c, M.reals, M.n_reals, values), in->me ? EITHER : MUST_OK);
+    begin(W(fc), &k, S->name[FMI_GET_REAL], "%c, all %lu Reals", in->label, (unsigned long)M.n_reals);
+    s = end(&k, S->get_real(in->c, M.reals, M.n_reals, values, M.n_real_values), in->me ? EITHER : MUST_OK);
     after(in, s);
-    if (s != fmi2OK) {
+    if (s != FMI_OK) {
         free(values);
         return NULL;
     }
@@ -776,9 +829,9 @@ static double *read_all_reals(fuzz_case *fc, instance *in)
 static state_record *get_state(fuzz_case *fc, instance *in, int reuse)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     state_record *r;
-    fmi2FMUstate state;
+    void *state;
     int slot;
     if (reuse && in->n_states > 0) {
         slot = (int)below(&fc->r, (unsigned)in->n_states);
@@ -787,10 +840,10 @@ static state_record *get_state(fuzz_case *fc, instance *in, int reuse)
         slot = in->n_states;
     }
     state = slot < in->n_states ? in->states[slot].s : NULL;
-    begin(W(fc), &k, "fmi2GetFMUstate", "%c, %s", in->label, state ? "its own state again" : "&NULL");
-    s = end(&k, F.getFMUstate(in->c, &state), EITHER);
+    begin(W(fc), &k, S->name[FMI_GET_STATE], "%c, %s", in->label, state ? "its own state again" : "&NULL");
+    s = end(&k, S->get_state(in->c, &state), EITHER);
     after(in, s);
-    if (s != fmi2OK) return NULL;
+    if (s != FMI_OK) return NULL;
     if (slot == in->n_states) {
         in->n_states++;
         in->states[slot].values = NULL;
@@ -811,12 +864,12 @@ static state_record *get_state(fuzz_case *fc, instance *in, int reuse)
 static void set_state(fuzz_case *fc, instance *in, int slot)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     const state_record *r = &in->states[slot];
-    begin(W(fc), &k, "fmi2SetFMUstate", "%c, its state %d", in->label, slot);
-    s = end(&k, F.setFMUstate(in->c, r->s), MUST_OK);
+    begin(W(fc), &k, S->name[FMI_SET_STATE], "%c, its state %d", in->label, slot);
+    s = end(&k, S->set_state(in->c, r->s), MUST_OK);
     after(in, s);
-    if (s != fmi2OK) return;
+    if (s != FMI_OK) return;
     in->phase = r->phase;
     in->initialized = r->initialized;
     in->time = r->time;
@@ -825,26 +878,27 @@ static void set_state(fuzz_case *fc, instance *in, int slot)
     if (r->values) {
         double *now = read_all_reals(fc, in);
         size_t i;
-        if (now && memcmp(now, r->values, M.n_reals * sizeof(double)) != 0) {
-            for (i = 0; i < M.n_reals && memcmp(&now[i], &r->values[i], sizeof(double)) == 0; i++) continue;
-            finding(W(fc), "restored state differs", "after fmi2SetFMUstate Real vr %u reads %a, it read %a when taken",
-                    (unsigned)M.reals[i], now[i], r->values[i]);
+        if (now && memcmp(now, r->values, M.n_real_values * sizeof(double)) != 0) {
+            for (i = 0; i < M.n_real_values && memcmp(&now[i], &r->values[i], sizeof(double)) == 0; i++) continue;
+            finding(W(fc), "restored state differs", "after %s %s (value %lu of the Reals) reads %a, it read %a when "
+                    "taken", S->name[FMI_SET_STATE], M.real_value[i]->name, (unsigned long)i, now[i], r->values[i]);
         }
         free(now);
     }
-    check_outputs(fc, in, "fmi2SetFMUstate");
+    check_outputs(fc, in, S->name[FMI_SET_STATE]);
 }
 
 static void free_state(fuzz_case *fc, instance *in, int slot)
 {
     call k;
-    fmi2Status s;
-    fmi2FMUstate state = in->states[slot].s;
-    begin(W(fc), &k, "fmi2FreeFMUstate", "%c, its state %d", in->label, slot);
-    s = end(&k, F.freeFMUstate(in->c, &state), MUST_OK);
+    fmi_status s;
+    void *state = in->states[slot].s;
+    begin(W(fc), &k, S->name[FMI_FREE_STATE], "%c, its state %d", in->label, slot);
+    s = end(&k, S->free_state(in->c, &state), MUST_OK);
     after(in, s);
-    if (s == fmi2OK) {
-        if (state != NULL) finding(W(fc), "legal call refused", "fmi2FreeFMUstate left the pointer non-NULL");
+    if (s == FMI_OK) {
+        if (state != NULL)
+            finding(W(fc), "legal call refused", "%s left the pointer non-NULL", S->name[FMI_FREE_STATE]);
         drop_state(in, slot);
     }
 }
@@ -853,24 +907,24 @@ static void free_state(fuzz_case *fc, instance *in, int slot)
 static unsigned char *serialize(fuzz_case *fc, instance *in, int slot)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     size_t size = 0;
     unsigned char *bytes;
-    begin(W(fc), &k, "fmi2SerializedFMUstateSize", "%c, its state %d", in->label, slot);
-    s = end(&k, F.serializedFMUstateSize(in->c, in->states[slot].s, &size), MUST_OK);
+    begin(W(fc), &k, S->name[FMI_SERIALIZED_SIZE], "%c, its state %d", in->label, slot);
+    s = end(&k, S->serialized_size(in->c, in->states[slot].s, &size), MUST_OK);
     after(in, s);
-    if (s != fmi2OK) return NULL;
+    if (s != FMI_OK) return NULL;
     if (size != M.state_size) {
-        finding(W(fc), "legal call refused", "fmi2SerializedFMUstateSize gave %lu bytes, earlier %lu",
+        finding(W(fc), "legal call refused", "%s gave %lu bytes, earlier %lu", S->name[FMI_SERIALIZED_SIZE],
                 (unsigned long)size, (unsigned long)M.state_size);
         return NULL;
     }
     bytes = (unsigned char *)malloc(size);
     if (!bytes) return NULL;
-    begin(W(fc), &k, "fmi2SerializeFMUstate", "%c, its state %d, %lu bytes", in->label, slot, (unsigned long)size);
-    s = end(&k, F.serializeFMUstate(in->c, in->states[slot].s, (fmi2Byte *)bytes, size), MUST_OK);
+    begin(W(fc), &k, S->name[FMI_SERIALIZE], "%c, its state %d, %lu bytes", in->label, slot, (unsigned long)size);
+    s = end(&k, S->serialize(in->c, in->states[slot].s, bytes, size), MUST_OK);
     after(in, s);
-    if (s != fmi2OK) {
+    if (s != FMI_OK) {
         free(bytes);
         return NULL;
     }
@@ -885,24 +939,24 @@ static state_record *deserialize(fuzz_case *fc, instance *in, const unsigned cha
                                  const state_record *r, int expectation, const char *what)
 {
     call k;
-    fmi2Status s;
-    fmi2FMUstate state = NULL;
+    fmi_status s;
+    void *state = NULL;
     state_record described = *r, *made;
     /* `r` may be a record of `in`, which making room below can move or free: keep a copy. */
     described.values = NULL;
-    if (r->values && (described.values = (double *)malloc(M.n_reals * sizeof(double))) != NULL)
-        memcpy(described.values, r->values, M.n_reals * sizeof(double));
+    if (r->values && (described.values = (double *)malloc(M.n_real_values * sizeof(double))) != NULL)
+        memcpy(described.values, r->values, M.n_real_values * sizeof(double));
     if (in->n_states >= MAX_STATES) free_state(fc, in, 0);
-    begin(W(fc), &k, "fmi2DeSerializeFMUstate", "%c, %s, %lu bytes", in->label, what, (unsigned long)size);
-    s = end(&k, F.deSerializeFMUstate(in->c, (const fmi2Byte *)bytes, size, &state),
+    begin(W(fc), &k, S->name[FMI_DESERIALIZE], "%c, %s, %lu bytes", in->label, what, (unsigned long)size);
+    s = end(&k, S->deserialize(in->c, bytes, size, &state),
             expectation == READ_BACK ? EITHER : expectation);
     after(in, s);
-    if (s != fmi2OK && expectation == READ_BACK)
+    if (s != FMI_OK && expectation == READ_BACK)
         finding(W(fc), "serialized state not read back",
-                "fmi2DeSerializeFMUstate refused the bytes fmi2SerializeFMUstate wrote for a state taken in %s (log: "
-                "\"%s\")", phase_name(described.phase), W(fc)->last_error);
-    if (s != fmi2OK) {
-        if (state != NULL) finding(W(fc), "state made on refusal", "a refused fmi2DeSerializeFMUstate made a state");
+                "%s refused the bytes %s wrote for a state taken in %s (log: \"%s\")", S->name[FMI_DESERIALIZE],
+                S->name[FMI_SERIALIZE], phase_name(described.phase), W(fc)->last_error);
+    if (s != FMI_OK) {
+        if (state != NULL) finding(W(fc), "state made on refusal", "a refused deserialization made a state");
         free(described.values);
         return NULL;
     }
@@ -933,7 +987,7 @@ static const variable *pick_variable(fuzz_case *fc, const instance *in, char typ
     return &M.v[0];
 }
 
-static void describe_values(char *text, size_t size, const fmi2ValueReference *vr, const double *value,
+static void describe_values(char *text, size_t size, const unsigned *vr, const double *value,
                             const int *integer, size_t n)
 {
     size_t i, used = 0;
@@ -949,8 +1003,8 @@ static void describe_values(char *text, size_t size, const fmi2ValueReference *v
     }
 }
 
-/* The expectation of a fmi2Set<type> call on these references in the instance's state. */
-static int set_expectation(const instance *in, const fmi2ValueReference *vr, size_t n, char type)
+/* The expectation of a Set call of `type` on these references in the instance's state. */
+static int set_expectation(const instance *in, const unsigned *vr, size_t n, char type)
 {
     size_t i;
     int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | RUNNING);
@@ -962,250 +1016,262 @@ static int set_expectation(const instance *in, const fmi2ValueReference *vr, siz
     return EITHER;
 }
 
-/* fmi2SetReal or fmi2SetInteger of one to three values, mostly of variables the state lets be set. */
-static void set_values(fuzz_case *fc, instance *in, char type, double p_bad)
+/* How many values the references take: an array its elements (FMI 3.0), anything else one. */
+static size_t values_of(const unsigned *vr, size_t n)
 {
-    fmi2ValueReference vr[3];
-    double real[3];
-    fmi2Integer integer[3];
-    char text[TRACE_WIDTH];
-    size_t n = 1 + below(&fc->r, 3), i;
-    call k;
-    fmi2Status s;
-    int expectation;
+    size_t i, total = 0;
     for (i = 0; i < n; i++) {
-        const variable *v = pick_variable(fc, in, type);
-        vr[i] = chance(&fc->r, 0.03) ? M.unknown_vr : v->vr;
-        real[i] = any_real(&fc->r, v, p_bad);
-        integer[i] = any_integer(&fc->r, v);
+        const variable *v = find(vr[i]);
+        total += v ? v->count : 1;
     }
-    expectation = set_expectation(in, vr, n, type);
-    describe_values(text, sizeof text, vr, real, type == 'I' ? integer : NULL, n);
-    begin(W(fc), &k, type == 'I' ? "fmi2SetInteger" : "fmi2SetReal", "%c, %s", in->label, text);
-    s = end(&k, type == 'I' ? F.setInteger(in->c, vr, n, integer) : F.setReal(in->c, vr, n, real), expectation);
-    after(in, s);
+    return total;
 }
 
-/* No vesselfmu FMU has a Boolean or String variable: every reference is refused. */
-static void set_boolean_or_string(fuzz_case *fc, instance *in)
+/* A variable's value reference, now and then one no variable has or (FMI 3.0) an array's element other than
+ * its first, which FMI 3.0 does not name: both refused. */
+static unsigned some_reference(fuzz_case *fc, const variable *v, double p_unknown)
 {
-    const variable *v = &M.v[below(&fc->r, (unsigned)M.n)];
-    const fmi2Boolean b = (fmi2Boolean)below(&fc->r, 3);
-    const fmi2String text = "x";
-    int expectation = in_phase(in, INSTANTIATED | INITIALIZATION | RUNNING);
+    if (chance(&fc->r, p_unknown)) return M.unknown_vr;
+    if (v->count > 1 && chance(&fc->r, 0.05)) return v->vr + 1 + below(&fc->r, (unsigned)(v->count - 1));
+    return v->vr;
+}
+
+/* The nValues of an FMI 3.0 call: mostly the right one; FMI 2.0 has none. */
+static size_t some_value_count(fuzz_case *fc, size_t right)
+{
+    if (!S->arrays || chance(&fc->r, 0.95)) return right;
+    return chance(&fc->r, 0.5) || right == 0 ? right + 1 : right - 1;
+}
+
+static const char *type_call(char type, int set)
+{
+    if (type == 'I') return S->name[set ? FMI_SET_INTEGER : FMI_GET_INTEGER];
+    if (type == 'B') return S->name[set ? FMI_SET_BOOLEAN : FMI_GET_BOOLEAN];
+    return S->name[set ? FMI_SET_REAL : FMI_GET_REAL];
+}
+
+/* A Set call of one to three variables of `type` (Real, Integer or Boolean), mostly ones the state lets be set;
+ * an array takes all its elements. No vesselfmu FMU has a Boolean: every Boolean reference is refused. */
+static void set_values(fuzz_case *fc, instance *in, char type, double p_bad)
+{
+    const variable *picked[3];
+    unsigned vr[3];
+    double *real;
+    int *integer;
+    char text[TRACE_WIDTH];
+    size_t n = 1 + below(&fc->r, 3), i, j, total, n_values, v_index = 0;
     call k;
-    fmi2Status s;
-    if (expectation == EITHER && in->phase != UNKNOWN && v->type != 'B') expectation = MUST_FAIL;
-    if (chance(&fc->r, 0.5)) {
-        begin(W(fc), &k, "fmi2SetBoolean", "%c, %u %s = %d", in->label, (unsigned)v->vr, v->name, (int)b);
-        s = end(&k, F.setBoolean(in->c, &v->vr, 1, &b), expectation);
-    } else {
-        if (in->phase != UNKNOWN && expectation == EITHER) expectation = MUST_FAIL;
-        begin(W(fc), &k, "fmi2SetString", "%c, %u %s = \"x\"", in->label, (unsigned)v->vr, v->name);
-        s = end(&k, F.setString(in->c, &v->vr, 1, &text), expectation);
+    fmi_status s;
+    int expectation;
+    for (i = 0; i < n; i++) {
+        picked[i] = pick_variable(fc, in, type);
+        vr[i] = some_reference(fc, picked[i], 0.03);
     }
+    total = values_of(vr, n);
+    n_values = some_value_count(fc, total);
+    real = (double *)calloc(total + 2, sizeof(double));
+    integer = (int *)calloc(total + 2, sizeof(int));
+    if (!real || !integer) goto done;
+    for (i = 0; i < n; i++) {
+        const variable *v = find(vr[i]);
+        for (j = 0; j < (v ? v->count : 1); j++, v_index++) {
+            real[v_index] = any_real(&fc->r, picked[i], p_bad);
+            integer[v_index] = type == 'B' ? (int)below(&fc->r, 3) : any_integer(&fc->r, picked[i]);
+        }
+    }
+    expectation = set_expectation(in, vr, n, type);
+    if (n_values != total && in->phase != UNKNOWN) expectation = MUST_FAIL;
+    describe_values(text, sizeof text, vr, real, type == 'R' ? NULL : integer, n);
+    begin(W(fc), &k, type_call(type, 1), "%c, %s%s", in->label, text, n_values != total ? ", a wrong nValues" : "");
+    if (type == 'I') s = S->set_integer(in->c, vr, n, integer, n_values);
+    else if (type == 'B') s = S->set_boolean(in->c, vr, n, integer, n_values);
+    else s = S->set_real(in->c, vr, n, real, n_values);
+    s = end(&k, s, expectation);
     after(in, s);
+done:
+    free(real);
+    free(integer);
 }
 
 static void get_values(fuzz_case *fc, instance *in)
 {
     const variable *v = &M.v[below(&fc->r, (unsigned)M.n)];
-    const fmi2ValueReference vr = chance(&fc->r, 0.05) ? M.unknown_vr : v->vr;
+    const unsigned vr = some_reference(fc, v, 0.05);
     const variable *found = find(vr);
-    int expectation = in_phase(in, INITIALIZATION | RUNNING | TERMINATED | ERROR_STATE);
-    unsigned which = below(&fc->r, 4);
-    const char *function = which == 0 ? "fmi2GetReal" : which == 1 ? "fmi2GetInteger"
-                         : which == 2 ? "fmi2GetBoolean" : "fmi2GetString";
-    const char type = which == 0 ? 'R' : which == 1 ? 'I' : which == 2 ? 'B' : 'S';
-    double real = 0.0;
-    fmi2Integer integer = 0;
-    fmi2Boolean boolean = 0;
-    fmi2String string = NULL;
+    const size_t right = found ? found->count : 1, n_values = some_value_count(fc, right);
+    const int before = S->reads_when_instantiated ? INSTANTIATED | INITIALIZATION : INITIALIZATION;
+    int expectation = in_phase(in, before | RUNNING | TERMINATED | ERROR_STATE);
+    const char type = "RIB"[below(&fc->r, 3)];
+    double *real = (double *)calloc(right + 2, sizeof(double));
+    int *integer = (int *)calloc(right + 2, sizeof(int));
+    size_t i;
     call k;
-    fmi2Status s;
+    fmi_status s;
+    if (!real || !integer) goto done;
     if (expectation == EITHER && in->phase != UNKNOWN) {
-        if (!found || found->type != type) expectation = MUST_FAIL;
+        if (!found || found->type != type || n_values != right) expectation = MUST_FAIL;
         /* A derivative is computed when read, at a state where the model may not give one, and so are
          * Model Exchange's outputs at the states and inputs the master set. */
-        else if (in->phase != INITIALIZATION && !found->derivative && !in->me) expectation = MUST_OK;
+        else if (!(in->phase & before) && !found->derivative && !in->me) expectation = MUST_OK;
     }
-    begin(W(fc), &k, function, "%c, %u %s", in->label, (unsigned)vr, found ? found->name : "(unknown)");
-    switch (which) {
-    case 0: s = F.getReal(in->c, &vr, 1, &real); break;
-    case 1: s = F.getInteger(in->c, &vr, 1, &integer); break;
-    case 2: s = F.getBoolean(in->c, &vr, 1, &boolean); break;
-    default: s = F.getString(in->c, &vr, 1, &string); break;
-    }
+    begin(W(fc), &k, type_call(type, 0), "%c, %u %s%s", in->label, (unsigned)vr, found ? found->name : "(unknown)",
+          n_values != right ? ", a wrong nValues" : "");
+    if (type == 'R') s = S->get_real(in->c, &vr, 1, real, n_values);
+    else if (type == 'I') s = S->get_integer(in->c, &vr, 1, integer, n_values);
+    else s = S->get_boolean(in->c, &vr, 1, integer, n_values);
     s = end(&k, s, expectation);
     after(in, s);
-    if (s == fmi2OK && which == 0 && found && (found->causality == OUTPUT || found->derivative) &&
-        !isfinite(real) && (in->initialized || !found->exact))
-        finding(W(fc), "non-finite output", "%s = %g read with fmi2OK (instance %c, %s)", found->name, real,
-                in->label, phase_name(in->phase));
+    for (i = 0; s == FMI_OK && type == 'R' && found && (found->causality == OUTPUT || found->derivative) &&
+                (in->initialized || !found->exact) && i < right; i++)
+        if (!isfinite(real[i])) {
+            finding(W(fc), "non-finite output", "%s = %g (element %lu) read with OK (instance %c, %s)", found->name,
+                    real[i], (unsigned long)i, in->label, phase_name(in->phase));
+            break;
+        }
+done:
+    free(real);
+    free(integer);
 }
 
 /* Calls with a NULL array or result where the count says there is one: each must be refused. */
 static void null_arguments(fuzz_case *fc, instance *in)
 {
-    const fmi2ValueReference vr = M.v[0].vr;
+    const unsigned vr[2] = {M.v[0].vr, M.v[0].vr};
+    const size_t count = M.v[0].count;
     double real = 0.0;
     size_t size = 0;
-    fmi2FMUstate none = NULL;
-    unsigned which = below(&fc->r, 12);
+    void *none = NULL;
+    const unsigned which = below(&fc->r, S->get_last_successful_time ? 12 : 11);
     call k;
-    fmi2Status s;
-    const char *function;
-    static const char *const names[] = {
-        "fmi2GetReal", "fmi2GetReal", "fmi2SetReal", "fmi2SetReal", "fmi2GetInteger", "fmi2SetInteger",
-        "fmi2SetDebugLogging", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2SerializedFMUstateSize",
-        "fmi2DeSerializeFMUstate", "fmi2GetRealStatus"};
-    function = names[which];
-    begin(W(fc), &k, function, "%c, a NULL argument (variant %u)", in->label, which);
+    fmi_status s;
+    static const fmi_call calls[] = {FMI_GET_REAL, FMI_GET_REAL, FMI_SET_REAL, FMI_SET_REAL, FMI_GET_INTEGER,
+                                     FMI_SET_INTEGER, FMI_SET_DEBUG_LOGGING, FMI_GET_STATE, FMI_SET_STATE,
+                                     FMI_SERIALIZED_SIZE, FMI_DESERIALIZE, FMI_GET_REAL_STATUS};
+    begin(W(fc), &k, S->name[calls[which]], "%c, a NULL argument (variant %u)", in->label, which);
     switch (which) {
-    case 0: s = F.getReal(in->c, NULL, 1, &real); break;
-    case 1: s = F.getReal(in->c, &vr, 1, NULL); break;
-    case 2: s = F.setReal(in->c, NULL, 1, &real); break;
-    case 3: s = F.setReal(in->c, &vr, 1, NULL); break;
-    case 4: s = F.getInteger(in->c, &vr, 2, NULL); break;
-    case 5: s = F.setInteger(in->c, NULL, 2, NULL); break;
-    case 6: s = F.setDebugLogging(in->c, fmi2True, 2, NULL); break;
-    case 7: s = F.getFMUstate(in->c, NULL); break;
-    case 8: s = F.setFMUstate(in->c, NULL); break;
-    case 9: s = F.serializedFMUstateSize(in->c, NULL, &size); break;
-    case 10: s = F.deSerializeFMUstate(in->c, NULL, M.state_size, &none); break;
-    default: s = F.getRealStatus(in->c, fmi2LastSuccessfulTime, NULL); break;
+    case 0: s = S->get_real(in->c, NULL, 1, &real, 1); break;
+    case 1: s = S->get_real(in->c, vr, 1, NULL, count); break;
+    case 2: s = S->set_real(in->c, NULL, 1, &real, 1); break;
+    case 3: s = S->set_real(in->c, vr, 1, NULL, count); break;
+    case 4: s = S->get_integer(in->c, vr, 2, NULL, 2 * count); break;
+    case 5: s = S->set_integer(in->c, NULL, 2, NULL, 2); break;
+    case 6: s = S->set_debug_logging(in->c, 1, 2, NULL); break;
+    case 7: s = S->get_state(in->c, NULL); break;
+    case 8: s = S->set_state(in->c, NULL); break;
+    case 9: s = S->serialized_size(in->c, NULL, &size); break;
+    case 10: s = S->deserialize(in->c, NULL, M.state_size, &none); break;
+    default: s = S->get_last_successful_time(in->c, NULL); break;
     }
     s = end(&k, s, MUST_FAIL);
     after(in, s);
 }
 
+/* FMI 3.0 turns error messages off with the category logStatusError (or all categories): the fuzzer keeps them
+ * on, as its oracles read them; the quiet cases test logging off. */
 static void debug_logging(fuzz_case *fc, instance *in)
 {
-    static const fmi2String names[] = {"logStatusError", "logStatusWarning", "logCalls", "logEverything", ""};
-    fmi2String chosen[2];
+    static const char *const names[] = {"logStatusError", "logStatusWarning", "logCalls", "logEverything", ""};
+    const char *chosen[2];
     size_t n = below(&fc->r, 3), i;
-    const fmi2Boolean on = (fmi2Boolean)below(&fc->r, 2);
+    const int on = (int)below(&fc->r, 2);
+    const int keep_errors = S->version == 3 && !on;
     call k;
-    fmi2Status s;
-    for (i = 0; i < n; i++) chosen[i] = names[below(&fc->r, sizeof names / sizeof names[0])];
-    begin(W(fc), &k, "fmi2SetDebugLogging", "%c, %s, %lu categories%s%s", in->label, on ? "on" : "off",
+    fmi_status s;
+    if (keep_errors && n == 0) n = 1;
+    for (i = 0; i < n; i++) chosen[i] = names[(keep_errors ? 1 : 0) + below(&fc->r, keep_errors ? 4 : 5)];
+    begin(W(fc), &k, S->name[FMI_SET_DEBUG_LOGGING], "%c, %s, %lu categories%s%s", in->label, on ? "on" : "off",
           (unsigned long)n, n ? ": " : "", n ? chosen[0] : "");
-    s = end(&k, F.setDebugLogging(in->c, on, n, chosen), EITHER);
+    s = end(&k, S->set_debug_logging(in->c, on, n, chosen), EITHER);
     after(in, s);
 }
 
 static void status_query(fuzz_case *fc, instance *in)
 {
     const int expectation = in_phase(in, STEP_COMPLETE | TERMINATED);
-    const unsigned which = below(&fc->r, 5);
-    const fmi2StatusKind kind = (fmi2StatusKind)below(&fc->r, 4);
-    fmi2Status status_value = fmi2OK;
-    fmi2Real real = 0.0;
-    fmi2Integer integer = 0;
-    fmi2Boolean boolean = 0;
-    fmi2String string = NULL;
-    static const char *const names[] = {"fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-                                        "fmi2GetBooleanStatus", "fmi2GetStringStatus"};
+    size_t which;
+    int kind;
     call k;
-    fmi2Status s;
-    begin(W(fc), &k, names[which], "%c, kind %d", in->label, (int)kind);
-    switch (which) {
-    case 0: s = F.getStatus(in->c, kind, &status_value); break;
-    case 1: s = F.getRealStatus(in->c, kind, &real); break;
-    case 2: s = F.getIntegerStatus(in->c, kind, &integer); break;
-    case 3: s = F.getBooleanStatus(in->c, kind, &boolean); break;
-    default: s = F.getStringStatus(in->c, kind, &string); break;
-    }
-    s = end(&k, s, expectation);
+    fmi_status s;
+    if (S->n_status_queries == 0) return;
+    which = below(&fc->r, (unsigned)S->n_status_queries);
+    kind = (int)below(&fc->r, 4);
+    begin(W(fc), &k, S->status_queries[which], "%c, kind %d", in->label, kind);
+    s = end(&k, S->query_status(which, in->c, kind), expectation);
     after(in, s);
 }
 
-/* Capabilities no vesselfmu FMU declares: each call is refused. */
-static void unsupported(fuzz_case *fc, instance *in)
+/* Capabilities no vesselfmu FMU declares, and the types no variable has: each call is refused. */
+static void unprovided(fuzz_case *fc, instance *in)
 {
-    const unsigned which = below(&fc->r, 2);
-    fmi2Real value = 0.0;
-    const fmi2ValueReference vr = M.v[0].vr;
-    static const char *const names[] = {"fmi2CancelStep", "fmi2GetDirectionalDerivative"};
+    const size_t which = below(&fc->r, (unsigned)S->n_unprovided);
+    const variable *v = &M.v[below(&fc->r, (unsigned)M.n)];
     call k;
-    fmi2Status s;
-    begin(W(fc), &k, names[which], "%c", in->label);
-    s = which == 0 ? F.cancelStep(in->c) : F.getDirectionalDerivative(in->c, &vr, 1, &vr, 1, &value, &value);
-    s = end(&k, s, MUST_FAIL);
+    fmi_status s;
+    begin(W(fc), &k, S->unprovided[which], "%c, %u %s", in->label, (unsigned)v->vr, v->name);
+    s = end(&k, S->call_unprovided(which, in->c, v->vr), MUST_FAIL);
     after(in, s);
 }
 
-/* The derivatives of inputs (first-order hold over the next step) and of the outputs that are states: order
- * 1 of a model integrated by a solver (which has Model Exchange too); any other order, variable or value, and
- * every such call of a generator, is refused. */
+/* The derivatives of inputs (first-order hold over the next step; FMI 2.0 only) and of the outputs that are
+ * states: order 1 of a model integrated by a solver (which has Model Exchange too); any other order, variable or
+ * value, and every such call of a generator, is refused. */
 static void input_or_output_derivative(fuzz_case *fc, instance *in)
 {
-    const int input = chance(&fc->r, 0.6);
+    const int input = S->set_input_derivatives && chance(&fc->r, 0.6);
     const variable *v = input && M.n_inputs && chance(&fc->r, 0.8) ? &M.v[M.inputs[below(&fc->r, (unsigned)M.n_inputs)]]
                                                                   : &M.v[below(&fc->r, (unsigned)M.n)];
-    const fmi2Integer order = chance(&fc->r, 0.85) ? 1 : (fmi2Integer)below(&fc->r, 4) - 1;
-    fmi2Real value = chance(&fc->r, 0.9) ? 0.1 * (fabs(v->start) + 1.0) * (2.0 * uniform(&fc->r) - 1.0)
-                                        : bad_real(&fc->r, v);
+    const int order = chance(&fc->r, 0.85) ? 1 : (int)below(&fc->r, 4) - 1;
+    double value = chance(&fc->r, 0.9) ? 0.1 * (fabs(v->start) + 1.0) * (2.0 * uniform(&fc->r) - 1.0)
+                                       : bad_real(&fc->r, v);
     const int fine = M.nx > 0 && order == 1 && v->type == 'R';
     call k;
-    fmi2Status s;
+    fmi_status s;
     int expectation;
     if (input) {
         expectation = in_phase(in, INSTANTIATED | INITIALIZATION | STEP_COMPLETE);
         if (expectation == EITHER && in->phase != UNKNOWN)
             expectation = fine && v->causality == INPUT && isfinite(value) ? MUST_OK : MUST_FAIL;
-        begin(W(fc), &k, "fmi2SetRealInputDerivatives", "%c, %u %s, order %d, %.17g", in->label, (unsigned)v->vr,
-              v->name, (int)order, value);
-        s = end(&k, F.setRealInputDerivatives(in->c, &v->vr, 1, &order, &value), expectation);
+        begin(W(fc), &k, S->name[FMI_SET_INPUT_DERIVATIVES], "%c, %u %s, order %d, %.17g", in->label,
+              (unsigned)v->vr, v->name, order, value);
+        s = end(&k, S->set_input_derivatives(in->c, &v->vr, 1, &order, &value), expectation);
     } else {
-        /* computed at the current state, where the model may have none: either, but finite when fmi2OK */
+        /* computed at the current state, where the model may have none: either, but finite when OK */
         expectation = in_phase(in, INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR_STATE);
         if (expectation == EITHER && in->phase != UNKNOWN && !(fine && v->causality == OUTPUT && v->state))
             expectation = MUST_FAIL;
-        begin(W(fc), &k, "fmi2GetRealOutputDerivatives", "%c, %u %s, order %d", in->label, (unsigned)v->vr, v->name,
-              (int)order);
-        s = end(&k, F.getRealOutputDerivatives(in->c, &v->vr, 1, &order, &value), expectation);
-        if (s == fmi2OK && !isfinite(value))
-            finding(W(fc), "non-finite output", "the derivative of output %s = %g read with fmi2OK", v->name, value);
+        begin(W(fc), &k, S->name[FMI_GET_OUTPUT_DERIVATIVES], "%c, %u %s, order %d", in->label, (unsigned)v->vr,
+              v->name, order);
+        s = end(&k, S->get_output_derivatives(in->c, &v->vr, 1, &order, &value, 1), expectation);
+        if (s == FMI_OK && !isfinite(value))
+            finding(W(fc), "non-finite output", "the derivative of output %s = %g read with OK", v->name, value);
     }
     after(in, s);
 }
 
-/* fmi2Instantiate with something wrong: NULL, and (where there is a logger) a line naming it. */
+/* An instantiation with something wrong: NULL, and (where there is a logger) a line naming the function. */
 static void bad_instantiation(fuzz_case *fc)
 {
-    fmi2CallbackFunctions no_allocator = W(fc)->callbacks;
-    const unsigned which = below(&fc->r, 6);
-    static const char *const what[] = {"a wrong GUID", "fmi2ModelExchange", "a NULL instance name",
-                                       "an empty instance name", "NULL callbacks", "no allocateMemory"};
-    fmi2Component c;
+    const size_t which = below(&fc->r, (unsigned)S->n_bad_instantiations);
+    const fmi_bad_instantiation *bad = &S->bad_instantiations[which];
+    const char *function = S->name[FMI_INSTANTIATE_CO_SIMULATION];
+    const int legal = bad->legal_for_model_exchange && M.nx > 0;
+    void *c;
     call k;
     const int errors = W(fc)->errors;
-    no_allocator.allocateMemory = NULL;
-    begin(W(fc), &k, "fmi2Instantiate", "%s", what[which]);
-    switch (which) {
-    case 0:
-        c = F.instantiate("x", fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}", "", &W(fc)->callbacks,
-                          fmi2False, fmi2False);
-        break;
-    case 1: c = F.instantiate("x", fmi2ModelExchange, M.guid, "", &W(fc)->callbacks, fmi2False, fmi2False); break;
-    case 2: c = F.instantiate(NULL, fmi2CoSimulation, M.guid, "", &W(fc)->callbacks, fmi2False, fmi2False); break;
-    case 3: c = F.instantiate("", fmi2CoSimulation, M.guid, "", &W(fc)->callbacks, fmi2False, fmi2False); break;
-    case 4: c = F.instantiate("x", fmi2CoSimulation, M.guid, "", NULL, fmi2False, fmi2False); break;
-    default: c = F.instantiate("x", fmi2CoSimulation, M.guid, "", &no_allocator, fmi2False, fmi2False); break;
-    }
+    begin(W(fc), &k, function, "%s", bad->what);
+    c = S->instantiate_badly(which, &W(fc)->host, M.guid);
     end_untimed(&k, c ? " -> an instance" : " -> NULL");
-    if (c && which == 1 && M.nx > 0) { /* a model with Model Exchange: a legal instantiation */
-        F.freeInstance(c);
+    if (c && legal) { /* a model with Model Exchange: a legal instantiation */
+        S->free_instance(c);
     } else if (c) {
-        finding(W(fc), "forbidden call accepted", "fmi2Instantiate with %s returned an instance", what[which]);
-        F.freeInstance(c);
-    } else if (which == 1 && M.nx > 0) {
-        finding(W(fc), "legal call refused", "fmi2Instantiate for Model Exchange returned NULL (log: \"%s\")",
+        finding(W(fc), "forbidden call accepted", "instantiation with %s returned an instance", bad->what);
+        S->free_instance(c);
+    } else if (legal) {
+        finding(W(fc), "legal call refused", "instantiation for Model Exchange returned NULL (log: \"%s\")",
                 W(fc)->last_error);
-    } else if (which < 4 && (W(fc)->errors == errors || !strstr(W(fc)->last_error, "fmi2Instantiate"))) {
-        finding(W(fc), "silent error", "fmi2Instantiate with %s returned NULL without a log line naming it",
-                what[which]);
+    } else if (bad->logged && (W(fc)->errors == errors || !strstr(W(fc)->last_error, "Instantiate"))) {
+        finding(W(fc), "silent error", "instantiation with %s returned NULL without a log line naming the function",
+                bad->what);
     }
 }
 
@@ -1215,50 +1281,62 @@ static void bad_instantiation(fuzz_case *fc)
 static void foreign_state(fuzz_case *fc, instance *owner, instance *other)
 {
     const int slot = (int)below(&fc->r, (unsigned)owner->n_states);
-    fmi2FMUstate state = owner->states[slot].s;
+    void *state = owner->states[slot].s;
     const unsigned which = below(&fc->r, 5);
-    static const char *const names[] = {"fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
-                                        "fmi2SerializeFMUstate", "fmi2GetFMUstate"};
+    static const fmi_call calls[] = {FMI_SET_STATE, FMI_FREE_STATE, FMI_SERIALIZED_SIZE, FMI_SERIALIZE,
+                                     FMI_GET_STATE};
     unsigned char *buffer = (unsigned char *)malloc(M.state_size);
     size_t size = 0;
     call k;
-    fmi2Status s;
+    fmi_status s;
     if (!buffer) return;
-    begin(W(fc), &k, names[which], "%c, a state of %c", other->label, owner->label);
+    begin(W(fc), &k, S->name[calls[which]], "%c, a state of %c", other->label, owner->label);
     switch (which) {
-    case 0: s = F.setFMUstate(other->c, state); break;
-    case 1: s = F.freeFMUstate(other->c, &state); break;
-    case 2: s = F.serializedFMUstateSize(other->c, state, &size); break;
-    case 3: s = F.serializeFMUstate(other->c, state, (fmi2Byte *)buffer, M.state_size); break;
-    default: s = F.getFMUstate(other->c, &state); break;
+    case 0: s = S->set_state(other->c, state); break;
+    case 1: s = S->free_state(other->c, &state); break;
+    case 2: s = S->serialized_size(other->c, state, &size); break;
+    case 3: s = S->serialize(other->c, state, buffer, M.state_size); break;
+    default: s = S->get_state(other->c, &state); break;
     }
     s = end(&k, s, EITHER);
     after(other, s);
     free(buffer);
-    if (s != fmi2Error) {
+    if (s != FMI_ERROR) {
         finding(W(fc), "foreign FMU state accepted",
                 "instance %c accepted a state that instance %c made: %s returned %s", other->label, owner->label,
-                names[which], fmi2_status_name(s));
+                S->name[calls[which]], fmi_status_name(S, s));
         fc->abandon = 1; /* the instances' bookkeeping may now be corrupt: freeing them could crash */
     }
 }
 
 /* ---- bringing an instance into a state ---- */
 
-static fmi2Status set_one(fuzz_case *fc, instance *in, const variable *v, double value)
+/* Sets a variable, every element of an array to the same value. */
+static fmi_status set_one(fuzz_case *fc, instance *in, const variable *v, double value)
 {
     call k;
-    fmi2Status s;
+    fmi_status s = FMI_FATAL;
     const int expectation = set_expectation(in, &v->vr, 1, v->type);
+    const int integer = (int)clamp(value, (double)INT_MIN, (double)INT_MAX);
+    double *reals = (double *)malloc(v->count * sizeof(double));
+    int *integers = (int *)malloc(v->count * sizeof(int));
+    size_t j;
+    if (!reals || !integers) goto done;
+    for (j = 0; j < v->count; j++) {
+        reals[j] = value;
+        integers[j] = integer;
+    }
     if (v->type == 'I') {
-        const fmi2Integer integer = (fmi2Integer)clamp(value, (double)INT_MIN, (double)INT_MAX);
-        begin(W(fc), &k, "fmi2SetInteger", "%c, %u %s = %d", in->label, (unsigned)v->vr, v->name, (int)integer);
-        s = end(&k, F.setInteger(in->c, &v->vr, 1, &integer), expectation);
+        begin(W(fc), &k, S->name[FMI_SET_INTEGER], "%c, %u %s = %d", in->label, (unsigned)v->vr, v->name, integer);
+        s = end(&k, S->set_integer(in->c, &v->vr, 1, integers, v->count), expectation);
     } else {
-        begin(W(fc), &k, "fmi2SetReal", "%c, %u %s = %.17g", in->label, (unsigned)v->vr, v->name, value);
-        s = end(&k, F.setReal(in->c, &v->vr, 1, &value), expectation);
+        begin(W(fc), &k, S->name[FMI_SET_REAL], "%c, %u %s = %.17g", in->label, (unsigned)v->vr, v->name, value);
+        s = end(&k, S->set_real(in->c, &v->vr, 1, reals, v->count), expectation);
     }
     after(in, s);
+done:
+    free(reals);
+    free(integers);
     return s;
 }
 
@@ -1375,13 +1453,13 @@ static void scenario_sequence(fuzz_case *fc)
         case 6: reset(fc, in); break;
         case 7: case 8: set_values(fc, in, 'R', 0.4); break;
         case 9: set_values(fc, in, 'I', 0.4); break;
-        case 10: set_boolean_or_string(fc, in); break;
+        case 10: if (chance(&fc->r, 0.3)) set_values(fc, in, 'B', 0.0); else unprovided(fc, in); break;
         case 11: get_values(fc, in); break;
         case 12: check_outputs(fc, in, "a random sequence"); break;
         case 13: null_arguments(fc, in); break;
-        case 14: debug_logging(fc, in); break;
+        case 14: if (!W(fc)->quiet) debug_logging(fc, in); break;
         case 15: status_query(fc, in); break;
-        case 16: if (chance(&fc->r, 0.3)) unsupported(fc, in); else input_or_output_derivative(fc, in); break;
+        case 16: if (chance(&fc->r, 0.3)) unprovided(fc, in); else input_or_output_derivative(fc, in); break;
         case 17: get_state(fc, in, chance(&fc->r, 0.3)); break;
         case 18: if (in->n_states) set_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states)); break;
         case 19: if (in->n_states) free_state(fc, in, (int)below(&fc->r, (unsigned)in->n_states)); break;
@@ -1399,9 +1477,19 @@ static void scenario_sequence(fuzz_case *fc)
             break;
         case 23: if (fc->n < MAX_CASE_INSTANCES) add_instance(fc); break;
         case 24: if (fc->n > 1) free_instance(fc, (int)(in - fc->inst)); break;
-        default: bad_instantiation(fc); break;
+        default: if (!W(fc)->quiet) bad_instantiation(fc); break;
         }
     }
+}
+
+/* FMI 3.0: the random sequences on instances made with loggingOn = fmi3False and no fmi3SetDebugLogging, during
+ * which the FMU must not call logMessage at all (FMI 3.0 section 2.3.1); errors are then known by their status
+ * alone. FMI 2.0 logs its errors whatever loggingOn says: there the case is a sequence like the others. */
+static void scenario_quiet(fuzz_case *fc)
+{
+    W(fc)->quiet = !S->errors_logged_when_logging_off;
+    scenario_sequence(fc);
+    W(fc)->quiet = 0;
 }
 
 /* Writes a value the layer should never take into the serialized bytes, or damages them otherwise.
@@ -1633,7 +1721,7 @@ static void scenario_many(fuzz_case *fc, unsigned max_instances)
     const unsigned n = 2 + below(&fc->r, max_instances > 2 ? max_instances - 1 : 1);
     const int steps = 4;
     instance *all = (instance *)calloc(n, sizeof *all);
-    double *y = (double *)calloc((size_t)n * (M.n_outputs + 1), sizeof(double));
+    double *y = (double *)calloc((size_t)n * (M.n_output_values + 1), sizeof(double));
     unsigned i, made = 0, check;
     int k;
     if (!all || !y) goto done;
@@ -1645,10 +1733,10 @@ static void scenario_many(fuzz_case *fc, unsigned max_instances)
                 do_step(fc, &all[i], all[i].time, M.default_step);
             }
     for (i = 0; i < made; i++)
-        if (all[i].phase == STEP_COMPLETE) read_outputs(fc, &all[i], &y[(size_t)i * M.n_outputs]);
+        if (all[i].phase == STEP_COMPLETE) read_outputs(fc, &all[i], &y[(size_t)i * M.n_output_values]);
     for (check = 0; check < 2 && made > 0; check++) {
         instance alone;
-        double *mine = (double *)calloc(M.n_outputs + 1, sizeof(double));
+        double *mine = (double *)calloc(M.n_output_values + 1, sizeof(double));
         i = below(&fc->r, made);
         if (!mine) break;
         if (all[i].phase == STEP_COMPLETE && instantiate(fc, &alone)) {
@@ -1658,7 +1746,7 @@ static void scenario_many(fuzz_case *fc, unsigned max_instances)
                 do_step(fc, &alone, alone.time, M.default_step);
             }
             if (alone.phase == STEP_COMPLETE && read_outputs(fc, &alone, mine)) {
-                if (memcmp(mine, &y[(size_t)i * M.n_outputs], M.n_outputs * sizeof(double)) != 0)
+                if (memcmp(mine, &y[(size_t)i * M.n_output_values], M.n_output_values * sizeof(double)) != 0)
                     finding(W(fc), "instances interfere",
                             "instance %u of %u alive at once ends with other outputs than the same run alone", i, made);
             }
@@ -1674,36 +1762,35 @@ done:
 
 /* ---- Model Exchange: the fuzzer is the solver ---- */
 
-static fmi2Status enter_event_mode(fuzz_case *fc, instance *in)
+static fmi_status enter_event_mode(fuzz_case *fc, instance *in)
 {
-    return change_phase(fc, in, "fmi2EnterEventMode", F.enterEventMode, EVENT_MODE | CONTINUOUS_TIME, EVENT_MODE);
+    return change_phase(fc, in, S->name[FMI_ENTER_EVENT_MODE], S->enter_event_mode, EVENT_MODE | CONTINUOUS_TIME,
+                        EVENT_MODE);
 }
 
-static fmi2Status enter_continuous_time_mode(fuzz_case *fc, instance *in)
+static fmi_status enter_continuous_time_mode(fuzz_case *fc, instance *in)
 {
-    return change_phase(fc, in, "fmi2EnterContinuousTimeMode", F.enterContinuousTimeMode, EVENT_MODE,
+    return change_phase(fc, in, S->name[FMI_ENTER_CONTINUOUS_TIME_MODE], S->enter_continuous_time_mode, EVENT_MODE,
                         CONTINUOUS_TIME);
 }
 
-/* One fmi2NewDiscreteStates; returns 1 while the FMU needs another. */
+/* One fmi2NewDiscreteStates or fmi3UpdateDiscreteStates; returns 1 while the FMU needs another. */
 static int new_discrete_states(fuzz_case *fc, instance *in)
 {
     call k;
-    fmi2Status s;
-    fmi2EventInfo info;
-    memset(&info, 0x5a, sizeof info);
-    begin(W(fc), &k, "fmi2NewDiscreteStates", "%c", in->label);
-    s = end(&k, F.newDiscreteStates(in->c, &info), in_phase(in, EVENT_MODE) == EITHER ? MUST_OK : MUST_FAIL);
+    fmi_status s;
+    fmi_event_info info;
+    begin(W(fc), &k, S->name[FMI_UPDATE_DISCRETE_STATES], "%c", in->label);
+    /* The model's projection runs at the states the master set, where it may have no finite result: either. */
+    s = end(&k, S->update_discrete_states(in->c, &info), in_phase(in, EVENT_MODE));
     after(in, s);
-    if (s != fmi2OK) return 0;
-    if (info.terminateSimulation != fmi2False || info.nominalsOfContinuousStatesChanged != fmi2False ||
-        info.nextEventTimeDefined != fmi2False ||
-        (info.newDiscreteStatesNeeded != fmi2False && info.newDiscreteStatesNeeded != fmi2True) ||
-        (info.valuesOfContinuousStatesChanged != fmi2False && info.valuesOfContinuousStatesChanged != fmi2True))
-        finding(W(fc), "bad event info", "fmi2NewDiscreteStates: terminate %d, nominals changed %d, time event %d, "
-                "needed %d, values changed %d", info.terminateSimulation, info.nominalsOfContinuousStatesChanged,
-                info.nextEventTimeDefined, info.newDiscreteStatesNeeded, info.valuesOfContinuousStatesChanged);
-    return info.newDiscreteStatesNeeded == fmi2True;
+    if (s != FMI_OK) return 0;
+    if (info.terminate != 0 || info.nominals_changed != 0 || info.next_time_defined != 0 ||
+        (info.needed != 0 && info.needed != 1) || (info.values_changed != 0 && info.values_changed != 1))
+        finding(W(fc), "bad event info", "%s: terminate %d, nominals changed %d, time event %d, needed %d, values "
+                "changed %d", S->name[FMI_UPDATE_DISCRETE_STATES], info.terminate, info.nominals_changed,
+                info.next_time_defined, info.needed, info.values_changed);
+    return info.needed == 1;
 }
 
 /* The event iteration, then Continuous-Time Mode; an iteration that does not end is a finding. */
@@ -1712,23 +1799,23 @@ static void event_iteration(fuzz_case *fc, instance *in)
     int n = 0;
     while (in->phase == EVENT_MODE && new_discrete_states(fc, in))
         if (++n == 100) {
-            finding(W(fc), "endless event iteration", "fmi2NewDiscreteStates still needs new discrete states after "
-                    "%d calls", n);
+            finding(W(fc), "endless event iteration", "%s still needs new discrete states after %d calls",
+                    S->name[FMI_UPDATE_DISCRETE_STATES], n);
             return;
         }
     if (in->phase == EVENT_MODE) enter_continuous_time_mode(fc, in);
 }
 
-static fmi2Status set_time(fuzz_case *fc, instance *in, double t)
+static fmi_status set_time(fuzz_case *fc, instance *in, double t)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     int expectation = in_phase(in, EVENT_MODE | CONTINUOUS_TIME);
     if (expectation == EITHER && in->phase != UNKNOWN) expectation = isfinite(t) ? MUST_OK : MUST_FAIL;
-    begin(W(fc), &k, "fmi2SetTime", "%c, %.17g", in->label, t);
-    s = end(&k, F.setTime(in->c, t), expectation);
+    begin(W(fc), &k, S->name[FMI_SET_TIME], "%c, %.17g", in->label, t);
+    s = end(&k, S->set_time(in->c, t), expectation);
     after(in, s);
-    if (s == fmi2OK) in->time = t;
+    if (s == FMI_OK) in->time = t;
     return s;
 }
 
@@ -1741,66 +1828,68 @@ static size_t some_length(fuzz_case *fc)
     return chance(&fc->r, 0.85) ? M.nx : chance(&fc->r, 0.5) ? M.nx + 1 : (M.nx > 0 ? M.nx - 1 : 1);
 }
 
-static fmi2Status get_continuous_states(fuzz_case *fc, instance *in, double *x, size_t n)
+static fmi_status get_continuous_states(fuzz_case *fc, instance *in, double *x, size_t n)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     int expectation = in_phase(in, ME_READABLE);
     if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == M.nx && (x || n == 0) ? MUST_OK : MUST_FAIL;
-    begin(W(fc), &k, "fmi2GetContinuousStates", "%c, nx = %lu%s", in->label, (unsigned long)n, x ? "" : ", NULL");
-    s = end(&k, F.getContinuousStates(in->c, x, n), expectation);
+    begin(W(fc), &k, S->name[FMI_GET_CONTINUOUS_STATES], "%c, nx = %lu%s", in->label, (unsigned long)n,
+          x ? "" : ", NULL");
+    s = end(&k, S->get_continuous_states(in->c, x, n), expectation);
     after(in, s);
     return s;
 }
 
 /* Sets x (n values) and reads it back: what was set is what is read. */
-static fmi2Status set_continuous_states(fuzz_case *fc, instance *in, const double *x, size_t n)
+static fmi_status set_continuous_states(fuzz_case *fc, instance *in, const double *x, size_t n)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     size_t i;
     int expectation = in_phase(in, CONTINUOUS_TIME), finite = 1;
     double *back;
     for (i = 0; x && i < n; i++) finite &= isfinite(x[i]) != 0;
     if (expectation == EITHER && in->phase != UNKNOWN)
         expectation = n == M.nx && finite && (x || n == 0) ? MUST_OK : MUST_FAIL;
-    begin(W(fc), &k, "fmi2SetContinuousStates", "%c, nx = %lu%s", in->label, (unsigned long)n,
+    begin(W(fc), &k, S->name[FMI_SET_CONTINUOUS_STATES], "%c, nx = %lu%s", in->label, (unsigned long)n,
           !x ? ", NULL" : finite ? "" : ", not all finite");
-    s = end(&k, F.setContinuousStates(in->c, x, n), expectation);
+    s = end(&k, S->set_continuous_states(in->c, x, n), expectation);
     after(in, s);
-    if (s != fmi2OK || !x || !(back = (double *)malloc((M.nx + 1) * sizeof(double)))) return s;
-    if (get_continuous_states(fc, in, back, M.nx) == fmi2OK && memcmp(back, x, M.nx * sizeof(double)) != 0)
-        finding(W(fc), "states do not round-trip", "fmi2GetContinuousStates does not give back what "
-                "fmi2SetContinuousStates set");
+    if (s != FMI_OK || !x || !(back = (double *)malloc((M.nx + 1) * sizeof(double)))) return s;
+    if (get_continuous_states(fc, in, back, M.nx) == FMI_OK && memcmp(back, x, M.nx * sizeof(double)) != 0)
+        finding(W(fc), "states do not round-trip", "%s does not give back what %s set",
+                S->name[FMI_GET_CONTINUOUS_STATES], S->name[FMI_SET_CONTINUOUS_STATES]);
     free(back);
     return s;
 }
 
-/* The derivatives, twice: at one state they are the same bits, and finite when the call says fmi2OK. */
-static fmi2Status get_derivatives(fuzz_case *fc, instance *in, double *dx, size_t n)
+/* The derivatives, twice: at one state they are the same bits, and finite when the call says FMI_OK. */
+static fmi_status get_derivatives(fuzz_case *fc, instance *in, double *dx, size_t n)
 {
     call k;
-    fmi2Status s, again;
+    fmi_status s, again;
     size_t i;
     double *second;
     int expectation = in_phase(in, ME_READABLE);
     if (expectation == EITHER && in->phase != UNKNOWN && n != M.nx) expectation = MUST_FAIL;
-    begin(W(fc), &k, "fmi2GetDerivatives", "%c, nx = %lu", in->label, (unsigned long)n);
-    s = end(&k, F.getDerivatives(in->c, dx, n), expectation);
+    begin(W(fc), &k, S->name[FMI_GET_DERIVATIVES], "%c, nx = %lu", in->label, (unsigned long)n);
+    s = end(&k, S->get_derivatives(in->c, dx, n), expectation);
     after(in, s);
-    if (s != fmi2OK) return s;
+    if (s != FMI_OK) return s;
     for (i = 0; i < n; i++)
         if (!isfinite(dx[i])) {
-            finding(W(fc), "non-finite output", "fmi2GetDerivatives returned fmi2OK with dx[%lu] = %g",
+            finding(W(fc), "non-finite output", "%s returned OK with dx[%lu] = %g", S->name[FMI_GET_DERIVATIVES],
                     (unsigned long)i, dx[i]);
             return s;
         }
     if (!(second = (double *)malloc((n + 1) * sizeof(double)))) return s;
-    begin(W(fc), &k, "fmi2GetDerivatives", "%c, again at the same state", in->label);
-    again = end(&k, F.getDerivatives(in->c, second, n), MUST_OK);
+    begin(W(fc), &k, S->name[FMI_GET_DERIVATIVES], "%c, again at the same state", in->label);
+    again = end(&k, S->get_derivatives(in->c, second, n), MUST_OK);
     after(in, again);
-    if (again == fmi2OK && memcmp(second, dx, n * sizeof(double)) != 0)
-        finding(W(fc), "derivatives not repeatable", "fmi2GetDerivatives gave other values at the same state");
+    if (again == FMI_OK && memcmp(second, dx, n * sizeof(double)) != 0)
+        finding(W(fc), "derivatives not repeatable", "%s gave other values at the same state",
+                S->name[FMI_GET_DERIVATIVES]);
     free(second);
     return s;
 }
@@ -1809,38 +1898,38 @@ static fmi2Status get_derivatives(fuzz_case *fc, instance *in, double *dx, size_
 static int completed_integrator_step(fuzz_case *fc, instance *in)
 {
     call k;
-    fmi2Status s;
-    fmi2Boolean enter = fmi2False, terminate = fmi2True;
-    begin(W(fc), &k, "fmi2CompletedIntegratorStep", "%c", in->label);
-    s = end(&k, F.completedIntegratorStep(in->c, fmi2True, &enter, &terminate),
+    fmi_status s;
+    int enter = 0, terminate = 1;
+    begin(W(fc), &k, S->name[FMI_COMPLETED_INTEGRATOR_STEP], "%c", in->label);
+    s = end(&k, S->completed_integrator_step(in->c, &enter, &terminate),
             in_phase(in, CONTINUOUS_TIME) == EITHER ? MUST_OK : MUST_FAIL);
     after(in, s);
-    if (s != fmi2OK) return 0;
-    if (terminate != fmi2False)
-        finding(W(fc), "bad event info", "fmi2CompletedIntegratorStep asks to terminate the simulation");
-    return enter == fmi2True;
+    if (s != FMI_OK) return 0;
+    if (terminate != 0)
+        finding(W(fc), "bad event info", "%s asks to terminate the simulation", S->name[FMI_COMPLETED_INTEGRATOR_STEP]);
+    return enter == 1;
 }
 
 static void nominals_and_indicators(fuzz_case *fc, instance *in)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     size_t n = some_length(fc), i;
     double *values = (double *)calloc(M.nx + 2, sizeof(double));
     int expectation = in_phase(in, INSTANTIATED | ME_READABLE);
     if (!values) return;
     if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == M.nx ? MUST_OK : MUST_FAIL;
-    begin(W(fc), &k, "fmi2GetNominalsOfContinuousStates", "%c, nx = %lu", in->label, (unsigned long)n);
-    s = end(&k, F.getNominalsOfContinuousStates(in->c, values, n), expectation);
+    begin(W(fc), &k, S->name[FMI_GET_NOMINALS], "%c, nx = %lu", in->label, (unsigned long)n);
+    s = end(&k, S->get_nominals(in->c, values, n), expectation);
     after(in, s);
-    for (i = 0; s == fmi2OK && i < n; i++)
+    for (i = 0; s == FMI_OK && i < n; i++)
         if (!(values[i] > 0.0)) finding(W(fc), "bad nominal", "the nominal of state %lu is %g", (unsigned long)i,
                                         values[i]);
     n = chance(&fc->r, 0.7) ? 0 : 1 + below(&fc->r, 3);
     expectation = in_phase(in, ME_READABLE);
     if (expectation == EITHER && in->phase != UNKNOWN) expectation = n == 0 ? MUST_OK : MUST_FAIL;
-    begin(W(fc), &k, "fmi2GetEventIndicators", "%c, ni = %lu", in->label, (unsigned long)n);
-    s = end(&k, F.getEventIndicators(in->c, n ? values : NULL, n), expectation);
+    begin(W(fc), &k, S->name[FMI_GET_EVENT_INDICATORS], "%c, ni = %lu", in->label, (unsigned long)n);
+    s = end(&k, S->get_event_indicators(in->c, n ? values : NULL, n), expectation);
     after(in, s);
     free(values);
 }
@@ -1850,24 +1939,24 @@ static void euler_step(fuzz_case *fc, instance *in, double h)
 {
     double *x = (double *)calloc(M.nx + 1, sizeof(double)), *dx = (double *)calloc(M.nx + 1, sizeof(double));
     size_t i;
-    if (x && dx && get_continuous_states(fc, in, x, M.nx) == fmi2OK && get_derivatives(fc, in, dx, M.nx) == fmi2OK) {
+    if (x && dx && get_continuous_states(fc, in, x, M.nx) == FMI_OK && get_derivatives(fc, in, dx, M.nx) == FMI_OK) {
         for (i = 0; i < M.nx; i++) x[i] += h * dx[i];
-        if (set_time(fc, in, in->time + h) == fmi2OK && set_continuous_states(fc, in, x, M.nx) == fmi2OK &&
-            completed_integrator_step(fc, in) && enter_event_mode(fc, in) == fmi2OK)
+        if (set_time(fc, in, in->time + h) == FMI_OK && set_continuous_states(fc, in, x, M.nx) == FMI_OK &&
+            completed_integrator_step(fc, in) && enter_event_mode(fc, in) == FMI_OK)
             event_iteration(fc, in);
     }
     free(x);
     free(dx);
 }
 
-/* A state perturbed, or not finite, or of the wrong length: fmi2SetContinuousStates judges it. */
+/* A state perturbed, or not finite, or of the wrong length: the Set call judges it. */
 static void random_states(fuzz_case *fc, instance *in)
 {
     const size_t n = some_length(fc);
     double *x = (double *)calloc(M.nx + 2, sizeof(double));
     size_t i;
     if (!x) return;
-    if (get_continuous_states(fc, in, x, M.nx) == fmi2OK || in->phase != ERROR_STATE) {
+    if (get_continuous_states(fc, in, x, M.nx) == FMI_OK || in->phase != ERROR_STATE) {
         for (i = 0; i < n; i++) {
             const unsigned how = below(&fc->r, 10);
             x[i] = how == 0 ? NAN : how == 1 ? INFINITY : how == 2 ? x[i] * (1.0 + 1e-3 * uniform(&fc->r))
@@ -1882,32 +1971,34 @@ static void random_states(fuzz_case *fc, instance *in)
 static void wrong_interface(fuzz_case *fc, instance *in)
 {
     call k;
-    fmi2Status s;
+    fmi_status s;
     double value = 0.0, x[1] = {0.0};
-    fmi2Boolean flag;
-    fmi2EventInfo info;
-    const fmi2ValueReference vr = M.v[0].vr;
-    const fmi2Integer order = 1;
-    const unsigned which = below(&fc->r, 4);
+    int flag;
+    fmi_event_info info;
+    const unsigned vr = M.v[0].vr;
+    const int order = 1;
+    /* The Co-Simulation functions of the standard: FMI 3.0 has no status queries and no input derivatives. */
+    const unsigned which = below(&fc->r, !in->me ? 5 : S->set_input_derivatives ? 4 : 2);
+    static const fmi_call co_simulation[] = {FMI_DO_STEP, FMI_GET_OUTPUT_DERIVATIVES, FMI_GET_REAL_STATUS,
+                                             FMI_SET_INPUT_DERIVATIVES};
+    static const fmi_call model_exchange[] = {FMI_GET_DERIVATIVES, FMI_ENTER_EVENT_MODE, FMI_UPDATE_DISCRETE_STATES,
+                                              FMI_COMPLETED_INTEGRATOR_STEP, FMI_ENTER_CONTINUOUS_TIME_MODE};
     if (in->me) {
-        static const char *const names[] = {"fmi2DoStep", "fmi2GetRealStatus", "fmi2SetRealInputDerivatives",
-                                            "fmi2CancelStep"};
-        begin(W(fc), &k, names[which], "%c, a Model Exchange instance", in->label);
+        begin(W(fc), &k, S->name[co_simulation[which]], "%c, a Model Exchange instance", in->label);
         switch (which) {
-        case 0: s = F.doStep(in->c, in->time, M.default_step, fmi2False); break;
-        case 1: s = F.getRealStatus(in->c, fmi2LastSuccessfulTime, &value); break;
-        case 2: s = F.setRealInputDerivatives(in->c, &vr, 1, &order, &value); break;
-        default: s = F.cancelStep(in->c); break;
+        case 0: s = S->do_step(in->c, in->time, M.default_step, &value); break;
+        case 1: s = S->get_output_derivatives(in->c, &vr, 1, &order, &value, 1); break;
+        case 2: s = S->get_last_successful_time(in->c, &value); break;
+        default: s = S->set_input_derivatives(in->c, &vr, 1, &order, &value); break;
         }
     } else {
-        static const char *const names[] = {"fmi2GetDerivatives", "fmi2EnterEventMode", "fmi2NewDiscreteStates",
-                                            "fmi2CompletedIntegratorStep"};
-        begin(W(fc), &k, names[which], "%c, a Co-Simulation instance", in->label);
+        begin(W(fc), &k, S->name[model_exchange[which]], "%c, a Co-Simulation instance", in->label);
         switch (which) {
-        case 0: s = F.getDerivatives(in->c, x, 0); break;
-        case 1: s = F.enterEventMode(in->c); break;
-        case 2: s = F.newDiscreteStates(in->c, &info); break;
-        default: s = F.completedIntegratorStep(in->c, fmi2True, &flag, &flag); break;
+        case 0: s = S->get_derivatives(in->c, x, 0); break;
+        case 1: s = S->enter_event_mode(in->c); break;
+        case 2: s = S->update_discrete_states(in->c, &info); break;
+        case 3: s = S->completed_integrator_step(in->c, &flag, &flag); break;
+        default: s = S->enter_continuous_time_mode(in->c); break;
         }
     }
     s = end(&k, s, MUST_FAIL);
@@ -1998,16 +2089,16 @@ static void scenario_model_exchange(fuzz_case *fc)
 /* ---- running cases ---- */
 
 typedef enum {
-    SEQUENCE, CORRUPT, ROUND_TRIP, FOREIGN, EXTREME_TIME, SETTINGS, MANY, MODEL_EXCHANGE, N_SCENARIOS
+    SEQUENCE, CORRUPT, ROUND_TRIP, FOREIGN, EXTREME_TIME, SETTINGS, MANY, MODEL_EXCHANGE, QUIET, N_SCENARIOS
 } scenario;
 
 static const char *const scenario_names[] = {"sequence", "corrupt", "round_trip", "foreign", "extreme_time",
-                                             "settings", "many", "model_exchange"};
+                                             "settings", "many", "model_exchange", "quiet"};
 static unsigned max_instances = 100;
 
 static scenario pick_scenario(rng *r, unsigned long index)
 {
-    static const unsigned weights[N_SCENARIOS] = {30, 25, 12, 6, 10, 14, 3, 25};
+    static const unsigned weights[N_SCENARIOS] = {30, 25, 12, 6, 10, 14, 3, 25, 8};
     unsigned total = 0, i, x;
     if (only_scenario >= 0) return (scenario)only_scenario;
     if (index < N_SCENARIOS) return (scenario)index; /* each scenario once first */
@@ -2042,6 +2133,7 @@ static void run_case(worker *w, uint64_t seed, unsigned long index)
     case EXTREME_TIME: scenario_extreme_time(&fc); break;
     case SETTINGS: scenario_settings(&fc); break;
     case MODEL_EXCHANGE: scenario_model_exchange(&fc); break;
+    case QUIET: scenario_quiet(&fc); break;
     default: scenario_many(&fc, max_instances); break;
     }
     if (fc.abandon) {
@@ -2171,7 +2263,7 @@ static void read_variables(const char *path)
 {
     FILE *file = fopen(path, "r");
     char line[1024];
-    size_t capacity = 0, i;
+    size_t capacity = 0, i, n_values = 0;
     unsigned max_vr = 0;
     if (!file) setup_error("cannot open %s", path);
     M.default_step = 0.0;
@@ -2195,6 +2287,14 @@ static void read_variables(const char *path)
             if (j == M.n) setup_error("%s names value reference %u, which no variable line before it has", key, vr);
             if (key[0] == 's') M.v[j].state = 1;
             else M.v[j].derivative = 1;
+        } else if (strcmp(key, "array") == 0) {
+            unsigned vr;
+            unsigned long count;
+            size_t j;
+            if (sscanf(line, "array %u %lu", &vr, &count) != 2 || count == 0) setup_error("bad line: %s", line);
+            for (j = 0; j < M.n && M.v[j].vr != vr; j++) continue;
+            if (j == M.n) setup_error("array names value reference %u, which no variable line before it has", vr);
+            M.v[j].count = (size_t)count;
         } else if (strcmp(key, "variable") == 0) {
             memset(&v, 0, sizeof v);
             if (sscanf(line, "variable %u %3s %31s %31s %31s %63s %63s %63s %95s", &v.vr, type, causality,
@@ -2207,31 +2307,42 @@ static void read_variables(const char *path)
             v.max = strtod(max, NULL);
             v.start = strtod(start, NULL);
             v.offset = -1;
+            v.count = 1;
             if (M.n == capacity) {
                 capacity = capacity ? 2 * capacity : 64;
                 M.v = (variable *)realloc(M.v, capacity * sizeof(variable));
                 if (!M.v) setup_error("out of memory");
             }
             M.v[M.n++] = v;
-            if (v.vr > max_vr) max_vr = v.vr;
         }
     }
     fclose(file);
+    for (i = 0; i < M.n; i++) {
+        const unsigned last = M.v[i].vr + (unsigned)M.v[i].count - 1u;
+        if (last > max_vr) max_vr = last;
+        n_values += M.v[i].count;
+    }
     if (!M.n || !M.guid[0] || !(M.default_step > 0.0))
         setup_error("%s lacks the guid, default_step or variables", path);
-    M.reals = (fmi2ValueReference *)calloc(M.n, sizeof(fmi2ValueReference));
-    M.outputs = (fmi2ValueReference *)calloc(M.n, sizeof(fmi2ValueReference));
-    M.output_exact = (int *)calloc(M.n, sizeof(int));
+    M.reals = (unsigned *)calloc(M.n, sizeof(unsigned));
+    M.outputs = (unsigned *)calloc(M.n, sizeof(unsigned));
+    M.real_value = (const variable **)calloc(n_values + 1, sizeof(variable *));
+    M.output_value = (const variable **)calloc(n_values + 1, sizeof(variable *));
     M.inputs = (size_t *)calloc(M.n, sizeof(size_t));
     M.parameters = (size_t *)calloc(M.n, sizeof(size_t));
-    if (!M.reals || !M.outputs || !M.output_exact || !M.inputs || !M.parameters) setup_error("out of memory");
+    if (!M.reals || !M.outputs || !M.real_value || !M.output_value || !M.inputs || !M.parameters)
+        setup_error("out of memory");
     M.seed = M.solver = M.max_step = M.rtol = M.atol = -1;
     for (i = 0; i < M.n; i++) {
         const variable *v = &M.v[i];
-        if (v->type == 'R' && !v->derivative) M.reals[M.n_reals++] = v->vr; /* the values a state holds */
+        size_t j;
+        if (v->type == 'R' && !v->derivative) { /* the values a state holds */
+            M.reals[M.n_reals++] = v->vr;
+            for (j = 0; j < v->count; j++) M.real_value[M.n_real_values++] = v;
+        }
         if (v->type == 'R' && v->causality == OUTPUT) {
-            M.output_exact[M.n_outputs] = v->exact;
             M.outputs[M.n_outputs++] = v->vr;
+            for (j = 0; j < v->count; j++) M.output_value[M.n_output_values++] = v;
         }
         if (v->type == 'R' && v->causality == INPUT) M.inputs[M.n_inputs++] = i;
         if (v->causality == PARAMETER && (v->type == 'R' || v->type == 'I')) M.parameters[M.n_parameters++] = i;
@@ -2280,14 +2391,15 @@ static void learn_layout(worker *w)
     fc.next_label = 'A';
     fc.r.s = 1;
     w->scenario = "layout";
-    if (!(a = add_instance(&fc))) setup_error("fmi2Instantiate failed");
+    if (!(a = add_instance(&fc))) setup_error("%s failed", S->name[FMI_INSTANTIATE_CO_SIMULATION]);
     {
         call c;
         size_t size = 0;
-        fmi2FMUstate s = NULL;
+        void *s = NULL;
         uint64_t checksum;
-        begin(w, &c, "fmi2SetupExperiment", "A, 1234.5, stop 98765.25");
-        end(&c, F.setupExperiment(a->c, fmi2False, 0.0, 1234.5, fmi2True, 98765.25), MUST_OK);
+        /* FMI 3.0 takes the experiment when initialization starts: the state is taken in Initialization Mode */
+        const int probed_phase = S->setup_experiment ? INSTANTIATED : INITIALIZATION;
+        if (setup(&fc, a, 1234.5, 1, 98765.25) != FMI_OK) setup_error("the experiment was refused");
         for (i = 0; i < M.n; i++) {
             variable *v = &M.v[i];
             if (!settable(v, INSTANTIATED)) continue;
@@ -2296,20 +2408,22 @@ static void learn_layout(worker *w)
             else if (v->type == 'I')
                 set_one(&fc, a, v, 700001.0 + (double)i);
         }
-        begin(w, &c, "fmi2GetFMUstate", "A");
-        end(&c, F.getFMUstate(a->c, &s), MUST_OK);
-        begin(w, &c, "fmi2SerializedFMUstateSize", "A");
-        end(&c, F.serializedFMUstateSize(a->c, s, &size), MUST_OK);
+        if (probed_phase == INITIALIZATION && enter_initialization(&fc, a) != FMI_OK)
+            setup_error("%s failed", S->name[FMI_ENTER_INITIALIZATION]);
+        begin(w, &c, S->name[FMI_GET_STATE], "A");
+        end(&c, S->get_state(a->c, &s), MUST_OK);
+        begin(w, &c, S->name[FMI_SERIALIZED_SIZE], "A");
+        end(&c, S->serialized_size(a->c, s, &size), MUST_OK);
         if (size <= SERIAL_HEADER + CLOCK_SIZE + 8) setup_error("a serialized state of %lu bytes", (unsigned long)size);
         bytes = (unsigned char *)malloc(size);
         if (!bytes) setup_error("out of memory");
-        begin(w, &c, "fmi2SerializeFMUstate", "A");
-        end(&c, F.serializeFMUstate(a->c, s, (fmi2Byte *)bytes, size), MUST_OK);
+        begin(w, &c, S->name[FMI_SERIALIZE], "A");
+        end(&c, S->serialize(a->c, s, bytes, size), MUST_OK);
         if (read_double(bytes, SERIAL_HEADER + CLOCK_TIME) != 1234.5 ||
             read_double(bytes, SERIAL_HEADER + CLOCK_STOP) != 98765.25 ||
             read_double(bytes, SERIAL_HEADER + CLOCK_LAST_SUCCESSFUL) != 1234.5 ||
             read_int(bytes, SERIAL_HEADER + CLOCK_STOP_DEFINED) != 1 ||
-            read_int(bytes, SERIAL_HEADER + CLOCK_PHASE) != INSTANTIATED)
+            read_int(bytes, SERIAL_HEADER + CLOCK_PHASE) != probed_phase)
             setup_error("the serialized state is not laid out as this fuzzer expects: update its CLOCK_ offsets");
         memcpy(&checksum, bytes + size - 8, sizeof checksum);
         if (fnv1a(bytes, size - 8) != checksum)
@@ -2327,8 +2441,8 @@ static void learn_layout(worker *w)
             }
         }
         free(bytes);
-        begin(w, &c, "fmi2FreeFMUstate", "A");
-        end(&c, F.freeFMUstate(a->c, &s), MUST_OK);
+        begin(w, &c, S->name[FMI_FREE_STATE], "A");
+        end(&c, S->free_state(a->c, &s), MUST_OK);
     }
     reset(&fc, a);
     bring_up(&fc, a, M.start_time);
@@ -2342,8 +2456,9 @@ static void learn_layout(worker *w)
             variable *v = &M.v[i];
             size_t j;
             if (v->type != 'R' || v->causality != OUTPUT || v->exact) continue;
-            for (j = 0; j < M.n_reals && M.reals[j] != v->vr; j++) continue;
-            if (j < M.n_reals && r->values[j] != 0.0) v->offset = only_place(bytes, M.state_size, &r->values[j], 8);
+            for (j = 0; j < M.n_real_values && M.real_value[j] != v; j++) continue;
+            if (j < M.n_real_values && r->values[j] != 0.0)
+                v->offset = only_place(bytes, M.state_size, &r->values[j], 8);
         }
         free(bytes);
     }
@@ -2400,7 +2515,7 @@ int main(int argc, char **argv)
     read_variables(variables_path);
     library = dlopen(binary_path, RTLD_NOW | RTLD_LOCAL);
     if (!library) setup_error("dlopen(%s): %s", binary_path, dlerror());
-    if ((missing = fmi2_api_load(library, &F)) != NULL) setup_error("the binary does not export %s", missing);
+    if ((S = fmi_standard_load(library, &missing)) == NULL) setup_error("the binary does not export %s", missing);
 
     n_workers = replay ? 1 : threads;
     workers = (worker *)calloc((size_t)n_workers, sizeof(worker));
@@ -2410,10 +2525,7 @@ int main(int argc, char **argv)
         w->id = i;
         w->echo = echo;
         pthread_mutex_init(&w->lock, NULL);
-        w->callbacks.logger = logger;
-        w->callbacks.allocateMemory = calloc;
-        w->callbacks.freeMemory = free;
-        w->callbacks.componentEnvironment = w;
+        fmi_host_init(&w->host, w, logger);
     }
     __sanitizer_set_death_callback(on_sanitizer_report);
     run_started = wall_now();
