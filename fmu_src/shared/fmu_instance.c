@@ -818,8 +818,17 @@ fmu_status fmu_get_values(fmu_instance *inst, const char *function, fmu_type typ
             } else {
                 p = location(inst, element);
             }
-            if (storage == FMU_DOUBLES) ((double *)values)[k] = *(const double *)p;
-            else if (storage == FMU_INTS) ((int *)values)[k] = *(const int *)p;
+            if (storage == FMU_DOUBLES) {
+                const double value = *(const double *)p;
+                /* A step keeps what the FMU computes finite, but before initialization a state holds the start
+                 * value as set, judged only at ExitInitializationMode, and a restored FMU state taken then holds
+                 * it too: such a value is not handed out as a result. */
+                if (!isfinite(value) && (element->causality == FMU_OUTPUT || element->causality == FMU_LOCAL))
+                    return fmu_error(inst, function, "%s %s = %g is not finite (a start value not yet judged, "
+                                     "or a restored FMU state that holds one)", causality_name(element->causality),
+                                     element->name, value);
+                ((double *)values)[k] = value;
+            } else if (storage == FMU_INTS) ((int *)values)[k] = *(const int *)p;
             else ((unsigned char *)values)[k] = (unsigned char)(*(const int *)p != 0);
         }
     }

@@ -738,7 +738,7 @@ static fmi_status reset(fuzz_case *fc, instance *in)
     return s;
 }
 
-/* Reads every Real output; after initialization each must be finite, before it those the FMU calculates. */
+/* Reads every Real output; each one read with OK must be finite. */
 static void check_outputs(fuzz_case *fc, instance *in, const char *after_what)
 {
     double *y;
@@ -748,8 +748,10 @@ static void check_outputs(fuzz_case *fc, instance *in, const char *after_what)
     int expectation;
     if (M.n_outputs == 0 || !(in->phase & (INITIALIZATION | RUNNING | TERMINATED | ERROR_STATE))) return;
     /* Pure reads after initialization; in Initialization Mode a read computes the outputs, which may fail, and
-     * so in Model Exchange at the states and inputs the master set. */
-    expectation = in->phase == INITIALIZATION || in->me ? EITHER : MUST_OK;
+     * so in Model Exchange at the states and inputs the master set. Before initialization has ended (also in
+     * the error state it may end in) a state holds its start value as set, judged only at
+     * ExitInitializationMode, which the FMU refuses to read out when it is not finite. */
+    expectation = in->phase == INITIALIZATION || in->me || !in->initialized ? EITHER : MUST_OK;
     y = (double *)malloc(M.n_output_values * sizeof(double));
     if (!y) return;
     begin(W(fc), &k, S->name[FMI_GET_REAL], "%c, the %lu outputs", in->label, (unsigned long)M.n_outputs);
@@ -758,7 +760,7 @@ static void check_outputs(fuzz_case *fc, instance *in, const char *after_what)
     if (s == FMI_OK)
         for (i = 0; i < M.n_output_values; i++) {
             const variable *v = M.output_value[i];
-            if (!isfinite(y[i]) && (in->initialized || !v->exact)) {
+            if (!isfinite(y[i])) {
                 finding(W(fc), "non-finite output", "output %s = %g read with OK (instance %c, %s, after %s)",
                         v->name, y[i], in->label, phase_name(in->phase), after_what);
                 break;
@@ -817,7 +819,8 @@ static double *read_all_reals(fuzz_case *fc, instance *in)
     values = (double *)malloc((M.n_real_values + 1) * sizeof(double));
     if (!values) return NULL;
     begin(W(fc), &k, S->name[FMI_GET_REAL], "%c, all %lu Reals", in->label, (unsigned long)M.n_reals);
-    s = end(&k, S->get_real(in->c, M.reals, M.n_reals, values, M.n_real_values), in->me ? EITHER : MUST_OK);
+    s = end(&k, S->get_real(in->c, M.reals, M.n_reals, values, M.n_real_values),
+            in->me || !in->initialized ? EITHER : MUST_OK); /* as check_outputs says */
     after(in, s);
     if (s != FMI_OK) {
         free(values);
@@ -1111,8 +1114,11 @@ static void get_values(fuzz_case *fc, instance *in)
     if (expectation == EITHER && in->phase != UNKNOWN) {
         if (!found || found->type != type || n_values != right) expectation = MUST_FAIL;
         /* A derivative is computed when read, at a state where the model may not give one, and so are
-         * Model Exchange's outputs at the states and inputs the master set. */
-        else if (!(in->phase & before) && !found->derivative && !in->me) expectation = MUST_OK;
+         * Model Exchange's outputs at the states and inputs the master set; before initialization has ended an
+         * output or local may hold a start value not yet judged, which is refused when it is not finite. */
+        else if (!(in->phase & before) && !found->derivative && !in->me &&
+                 (in->initialized || (found->causality != OUTPUT && found->causality != LOCAL)))
+            expectation = MUST_OK;
     }
     begin(W(fc), &k, type_call(type, 0), "%c, %u %s%s", in->label, (unsigned)vr, found ? found->name : "(unknown)",
           n_values != right ? ", a wrong nValues" : "");
@@ -1122,7 +1128,7 @@ static void get_values(fuzz_case *fc, instance *in)
     s = end(&k, s, expectation);
     after(in, s);
     for (i = 0; s == FMI_OK && type == 'R' && found && (found->causality == OUTPUT || found->derivative) &&
-                (in->initialized || !found->exact) && i < right; i++)
+                i < right; i++)
         if (!isfinite(real[i])) {
             finding(W(fc), "non-finite output", "%s = %g (element %lu) read with OK (instance %c, %s)", found->name,
                     real[i], (unsigned long)i, in->label, phase_name(in->phase));

@@ -198,6 +198,28 @@ def test_no_nan_ever_reaches_the_outputs_under_random_abuse(fmus):
             assert all(math.isfinite(x) for x in fmu.get(outputs))
 
 
+
+def test_a_non_finite_start_of_a_state_is_never_read_back_as_a_result(fmus):
+    """Before initialization a state holds its start value as set (it is judged at fmi2ExitInitializationMode),
+    and an FMU state taken then holds it too: reading it, or restoring that FMU state elsewhere and reading it, is
+    an error naming the output, never inf with fmi2OK. Found by the fuzzer (Vehicle6DOF's quat_eps3 = inf)."""
+    with FMU(fmus["Ship3DOF"]) as fmu:
+        fmu.raw.setupExperiment(startTime=0.0)
+        fmu.raw.enterInitializationMode()
+        fmu.set({"x": math.inf})
+        with pytest.raises(FMUError, match=r"fmi2GetReal: output x = inf is not finite"):
+            fmu.get(["x"])
+        blob = fmu.raw.serializeFMUstate(fmu.raw.getFMUstate())  # taken in the error state, x = inf inside
+    with FMU(fmus["Ship3DOF"], "restored") as other:
+        other.raw.setFMUstate(other.raw.deSerializeFMUstate(blob))
+        with pytest.raises(FMUError, match=r"fmi2GetReal: output x = inf is not finite"):
+            other.get(["x", "y"])
+    with FMU(fmus["Ship3DOF"], "finite") as fine:  # control: a finite start reads back as set
+        fine.raw.setupExperiment(startTime=0.0)
+        fine.raw.enterInitializationMode()
+        fine.set({"x": 12.5})
+        assert fine.get(["x"]) == [12.5]
+
 # ---- crafted FMU states: a correct checksum does not make the contents possible ----
 
 SERIAL_HEADER = 96  # magic[16] | version u32 | byte order u32 | token[64] | block size u64; then the block
