@@ -60,6 +60,9 @@ void fmi_host_init(fmi_host *host, void *environment, fmi_log_function *log)
 
 /* ---- FMI 2.0 ---- */
 
+static const char *fmi2_get_version(void) { return F2.getVersion(); }
+static const char *fmi2_get_types_platform(void) { return F2.getTypesPlatform(); }
+
 static void *fmi2_instantiate(const fmi_host *host, const char *name, int model_exchange, const char *token,
                               int logging_on)
 {
@@ -128,6 +131,19 @@ static fmi_status fmi2_set_boolean(void *c, const unsigned vr[], size_t nvr, con
     return (fmi_status)F2.setBoolean(c, vr, nvr, values);
 }
 
+static fmi_status fmi2_get_string(void *c, const unsigned vr[], size_t nvr, const char *values[], size_t n_values)
+{
+    (void)n_values;
+    return (fmi_status)F2.getString(c, vr, nvr, values);
+}
+
+static fmi_status fmi2_set_string(void *c, const unsigned vr[], size_t nvr, const char *const values[],
+                                  size_t n_values)
+{
+    (void)n_values;
+    return (fmi_status)F2.setString(c, vr, nvr, (const fmi2String *)values);
+}
+
 static fmi_status fmi2_get_state(void *c, void **state) { return (fmi_status)F2.getFMUstate(c, state); }
 static fmi_status fmi2_set_state(void *c, void *state) { return (fmi_status)F2.setFMUstate(c, state); }
 static fmi_status fmi2_free_state(void *c, void **state) { return (fmi_status)F2.freeFMUstate(c, state); }
@@ -156,6 +172,11 @@ static fmi_status fmi2_do_step(void *c, double t, double h, double *last_success
 static fmi_status fmi2_get_last_successful_time(void *c, double *time)
 {
     return (fmi_status)F2.getRealStatus(c, fmi2LastSuccessfulTime, time);
+}
+
+static fmi_status fmi2_get_terminated(void *c, int *terminated)
+{
+    return (fmi_status)F2.getBooleanStatus(c, fmi2Terminated, terminated);
 }
 
 static fmi_status fmi2_set_input_derivatives(void *c, const unsigned vr[], size_t nvr, const int orders[],
@@ -285,15 +306,17 @@ static const fmi_standard fmi2 = {
      "fmi2DeSerializeFMUstate", "fmi2DoStep", "fmi2GetRealStatus", "fmi2SetRealInputDerivatives",
      "fmi2GetRealOutputDerivatives", "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
      "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives",
-     "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates"},
+     "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates", "fmi2GetString",
+     "fmi2SetString", "fmi2GetBooleanStatus"},
     0,
     1,
     0,
+    fmi2_get_version, fmi2_get_types_platform,
     fmi2_instantiate, fmi2_free_instance, fmi2_setup_experiment, fmi2_enter_initialization,
     fmi2_exit_initialization, fmi2_terminate, fmi2_reset, fmi2_set_debug_logging,
     fmi2_get_real, fmi2_get_integer, fmi2_get_boolean, fmi2_set_real, fmi2_set_integer, fmi2_set_boolean,
-    fmi2_get_state, fmi2_set_state, fmi2_free_state, fmi2_serialized_size, fmi2_serialize, fmi2_deserialize,
-    fmi2_do_step, fmi2_get_last_successful_time, fmi2_set_input_derivatives, fmi2_get_output_derivatives,
+    fmi2_get_string, fmi2_set_string, fmi2_get_state, fmi2_set_state, fmi2_free_state, fmi2_serialized_size, fmi2_serialize, fmi2_deserialize,
+    fmi2_do_step, fmi2_get_last_successful_time, fmi2_get_terminated, fmi2_set_input_derivatives, fmi2_get_output_derivatives,
     fmi2_enter_event_mode, fmi2_update_discrete_states, fmi2_enter_continuous_time_mode,
     fmi2_completed_integrator_step, fmi2_set_time, fmi2_set_continuous_states, fmi2_get_derivatives,
     fmi2_get_event_indicators, fmi2_get_continuous_states, fmi2_get_nominals,
@@ -304,6 +327,8 @@ static const fmi_standard fmi2 = {
 };
 
 /* ---- FMI 3.0 ---- */
+
+static const char *fmi3_get_version(void) { return F3.getVersion(); }
 
 static void *fmi3_instantiate(const fmi_host *host, const char *name, int model_exchange, const char *token,
                               int logging_on)
@@ -374,6 +399,17 @@ static fmi_status fmi3_set_boolean(void *c, const unsigned vr[], size_t nvr, con
     s = F3.setBoolean(c, vr, nvr, b, n_values);
     free(b);
     return (fmi_status)s;
+}
+
+static fmi_status fmi3_get_string(void *c, const unsigned vr[], size_t nvr, const char *values[], size_t n_values)
+{
+    return (fmi_status)F3.getString(c, vr, nvr, values, n_values);
+}
+
+static fmi_status fmi3_set_string(void *c, const unsigned vr[], size_t nvr, const char *const values[],
+                                  size_t n_values)
+{
+    return (fmi_status)F3.setString(c, vr, nvr, (const fmi3String *)values, n_values);
 }
 
 static fmi_status fmi3_get_state(void *c, void **state) { return (fmi_status)F3.getFMUState(c, state); }
@@ -561,15 +597,16 @@ static const fmi_standard fmi3 = {
      "fmi3SerializeFMUState", "fmi3DeserializeFMUState", "fmi3DoStep", NULL, NULL, "fmi3GetOutputDerivatives",
      "fmi3EnterEventMode", "fmi3UpdateDiscreteStates", "fmi3EnterContinuousTimeMode", "fmi3CompletedIntegratorStep",
      "fmi3SetTime", "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives", "fmi3GetEventIndicators",
-     "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates"},
+     "fmi3GetContinuousStates", "fmi3GetNominalsOfContinuousStates", "fmi3GetString", "fmi3SetString", NULL},
     1,
     0,
     1,
+    fmi3_get_version, NULL,
     fmi3_instantiate, fmi3_free_instance, NULL, fmi3_enter_initialization,
     fmi3_exit_initialization, fmi3_terminate, fmi3_reset, fmi3_set_debug_logging,
     fmi3_get_real, fmi3_get_integer, fmi3_get_boolean, fmi3_set_real, fmi3_set_integer, fmi3_set_boolean,
-    fmi3_get_state, fmi3_set_state, fmi3_free_state, fmi3_serialized_size, fmi3_serialize, fmi3_deserialize,
-    fmi3_do_step, NULL, NULL, fmi3_get_output_derivatives,
+    fmi3_get_string, fmi3_set_string, fmi3_get_state, fmi3_set_state, fmi3_free_state, fmi3_serialized_size, fmi3_serialize, fmi3_deserialize,
+    fmi3_do_step, NULL, NULL, NULL, fmi3_get_output_derivatives,
     fmi3_enter_event_mode, fmi3_update_discrete_states, fmi3_enter_continuous_time_mode,
     fmi3_completed_integrator_step, fmi3_set_time, fmi3_set_continuous_states, fmi3_get_derivatives,
     fmi3_get_event_indicators, fmi3_get_continuous_states, fmi3_get_nominals,

@@ -1,5 +1,5 @@
-/* One FMU binary's API, FMI 2.0 or FMI 3.0, behind one set of calls, so that a driver (fmi_fuzzer.c) states its
- * scenarios and oracles once for both standards. Each call maps onto the standard's own function with the
+/* One FMU binary's API, FMI 2.0 or FMI 3.0, behind one set of calls, so that a driver (fmi_fuzzer.c,
+ * fmi_sanitizer_driver.c) states its scenarios and oracles once for both standards. Each call maps onto the standard's own function with the
  * standard's types; where the standards differ in what exists (FMI 2.0's fmi2SetupExperiment and status
  * queries, FMI 3.0's types no vesselfmu variable has, ...) the table says so: a NULL name, or a list of
  * variants. The statuses keep the numbering both standards share (OK 0 ... Fatal 4). */
@@ -32,7 +32,8 @@ typedef enum {
     FMI_DO_STEP, FMI_GET_REAL_STATUS, FMI_SET_INPUT_DERIVATIVES, FMI_GET_OUTPUT_DERIVATIVES,
     FMI_ENTER_EVENT_MODE, FMI_UPDATE_DISCRETE_STATES, FMI_ENTER_CONTINUOUS_TIME_MODE,
     FMI_COMPLETED_INTEGRATOR_STEP, FMI_SET_TIME, FMI_SET_CONTINUOUS_STATES, FMI_GET_DERIVATIVES,
-    FMI_GET_EVENT_INDICATORS, FMI_GET_CONTINUOUS_STATES, FMI_GET_NOMINALS, FMI_N_CALLS
+    FMI_GET_EVENT_INDICATORS, FMI_GET_CONTINUOUS_STATES, FMI_GET_NOMINALS, FMI_GET_STRING, FMI_SET_STRING,
+    FMI_GET_TERMINATED, FMI_N_CALLS
 } fmi_call;
 
 /* What fmi2NewDiscreteStates and fmi3UpdateDiscreteStates tell. */
@@ -58,6 +59,9 @@ typedef struct {
     /* FMI 3.0 (3.0.1 on) lets fmi3Get{VariableType} read in Instantiated; FMI 2.0 only from initialization on */
     int reads_when_instantiated;
 
+    const char *(*get_version)(void);
+    const char *(*get_types_platform)(void); /* FMI 2.0 only */
+
     void *(*instantiate)(const fmi_host *host, const char *name, int model_exchange, const char *token,
                          int logging_on);
     void (*free_instance)(void *c);
@@ -76,6 +80,9 @@ typedef struct {
     fmi_status (*set_real)(void *c, const unsigned vr[], size_t nvr, const double values[], size_t n_values);
     fmi_status (*set_integer)(void *c, const unsigned vr[], size_t nvr, const int values[], size_t n_values);
     fmi_status (*set_boolean)(void *c, const unsigned vr[], size_t nvr, const int values[], size_t n_values);
+    /* No vesselfmu variable is a String: both are refused, whatever their arguments */
+    fmi_status (*get_string)(void *c, const unsigned vr[], size_t nvr, const char *values[], size_t n_values);
+    fmi_status (*set_string)(void *c, const unsigned vr[], size_t nvr, const char *const values[], size_t n_values);
 
     fmi_status (*get_state)(void *c, void **state);
     fmi_status (*set_state)(void *c, void *state);
@@ -87,6 +94,8 @@ typedef struct {
     /* FMI 3.0 returns the last successful time from the step itself; FMI 2.0 leaves it NaN (fmi2GetRealStatus) */
     fmi_status (*do_step)(void *c, double t, double h, double *last_successful_time);
     fmi_status (*get_last_successful_time)(void *c, double *time); /* FMI 2.0 only */
+    /* FMI 2.0 only (fmi2GetBooleanStatus of fmi2Terminated); an FMI 3.0 step would say so in terminateSimulation */
+    fmi_status (*get_terminated)(void *c, int *terminated);
     fmi_status (*set_input_derivatives)(void *c, const unsigned vr[], size_t nvr, const int orders[],
                                         const double values[]); /* FMI 2.0 only */
     fmi_status (*get_output_derivatives)(void *c, const unsigned vr[], size_t nvr, const int orders[],

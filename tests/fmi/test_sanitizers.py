@@ -1,11 +1,15 @@
 """Runs every FMU binary, built with AddressSanitizer + UBSan, through tests/c/fmi_sanitizer_driver.c.
 
-The driver dlopen()s build/sanitize/<Model>.so and drives it through the FMI 2.0 API: the normal
-lifecycle with FMU-state save/restore and (de)serialization, Model Exchange (where the model has it) with
-an Euler solver of the driver's own (repeatable derivatives, states that round-trip, step events, FMU
-states, the calls Model Exchange refuses), the refused calls (wrong GUID, calls in
-the wrong state, bad step sizes, NaN inputs, corrupted serialized states, NULL arrays), fmi2Reset
-and two instances at once. A run passes when the driver exits 0 and no sanitizer reported anything.
+The driver dlopen()s build/sanitize/<Model>.so, the FMI 2.0 binary, or build/sanitize/fmi3/<Model>.so, the
+FMI 3.0 one, and drives it through the standard's API (one driver over tests/c/fmi_standard.h, each scenario
+written once): the normal lifecycle with FMU-state save/restore and (de)serialization, Model Exchange (where
+the model has it) with an Euler solver of the driver's own (repeatable derivatives, states that round-trip,
+step events, FMU states, the calls Model Exchange refuses), the refused calls (wrong GUID, calls in the wrong
+state, bad step sizes, NaN inputs, corrupted serialized states, NULL arrays), Reset, two instances at once,
+and an instance made with loggingOn off (FMI 3.0: it never calls logMessage). FMI 2.0 only: input
+derivatives; FMI 3.0 only: an array parameter set and read whole, and a wrong nValues refused. The driver
+prints a "skipped [...]" line for each scenario the standard or the model does not have. A run passes when
+the driver exits 0 and no sanitizer reported anything.
 
 LeakSanitizer: verified to work on this machine (no ptrace tracer; a deliberately leaking program is
 reported), so detect_leaks=1 and a leak fails the test; test_sanitizer_is_active["leak"] keeps
@@ -15,19 +19,21 @@ driver's stderr contains "LeakSanitizer" and the test fails, saying so, rather t
 
 from __future__ import annotations
 
+import math
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
 import fmpy
 import pytest
-from fmpy.model_description import ModelDescription
+from fmpy.model_description import ModelDescription, ModelVariable
 from sanitized_binaries import (
     MODELS,
-    SANITIZE_DIR,
-    STAGE_DIR,
+    STANDARDS,
     compile_driver,
     compile_sanitized,
+    model_description_path,
+    sanitized_binary,
     sanitizer_env,
     sanitizer_reports,
     tail,
@@ -51,32 +57,50 @@ class DriverArguments:
     vr_fixed_parameter: int
     vr_input: str  # a Real input's value reference, or seed=<vr> for an FMU without inputs
     vr_state_output: int
+    nx: int  # continuous states of Model Exchange, 0 for a model that is for co-simulation only
+    array: str | None  # FMI 3.0: array=<vr>:<elements> of a Float64 array parameter, start values not all equal
+
+    def command(self, driver: Path, binary: Path) -> list[str]:
+        return [str(driver), str(binary), self.guid, str(self.vr_fixed_parameter), self.vr_input,
+                str(self.vr_state_output), f"nx={self.nx}", *([self.array] if self.array else [])]
+
+
+REAL, INTEGER = ("Real", "Float64"), ("Integer", "Int32")  # FMI 2.0's type names, FMI 3.0's
+
+
+def _array_argument(variables: list[ModelVariable]) -> str | None:
+    for v in variables:
+        starts = str(v.start).split()
+        if v.dimensions and v.causality == "parameter" and v.type in REAL and len(set(map(float, starts))) > 1:
+            return f"array={v.valueReference}:{math.prod(int(d.start) for d in v.dimensions)}"
+    return None
 
 
 def _driver_arguments(md: ModelDescription) -> DriverArguments:
     variables = md.modelVariables
+    scalars = [v for v in variables if not v.dimensions]
     fixed = next(
-        (v for v in variables
-         if v.causality == "parameter" and v.variability == "fixed" and v.type == "Real" and v.name != "max_step"),
+        (v for v in scalars
+         if v.causality == "parameter" and v.variability == "fixed" and v.type in REAL and v.name != "max_step"),
         None,
     )
-    real_input = next((v for v in variables if v.causality == "input" and v.type == "Real"), None)
-    seed = next((v for v in variables if v.name == "seed" and v.type == "Integer"), None)
-    output = next((v for v in variables if v.causality == "output"), None)
+    real_input = next((v for v in scalars if v.causality == "input" and v.type in REAL), None)
+    seed = next((v for v in scalars if v.name == "seed" and v.type in INTEGER), None)
+    output = next((v for v in scalars if v.causality == "output"), None)
     assert fixed is not None, "no fixed parameter other than max_step"
     assert real_input is not None or seed is not None, "no Real input, and no seed to vary the run by"
     assert output is not None, "no output"
     driven = str(real_input.valueReference) if real_input is not None else f"seed={seed.valueReference}"
-    return DriverArguments(md.guid, fixed.valueReference, driven, output.valueReference)
+    nx = md.numberOfContinuousStates if md.modelExchange else 0
+    return DriverArguments(md.guid, fixed.valueReference, driven, output.valueReference, nx,
+                           _array_argument(variables))
 
 
+@pytest.mark.parametrize("standard", STANDARDS)
 @pytest.mark.parametrize("model", MODELS)
-def test_fmu_under_sanitizers(driver: Path, model: str) -> None:
-    binary = SANITIZE_DIR / f"{model}.so"
-    md = fmpy.read_model_description(str(STAGE_DIR / model / "modelDescription.xml"))
-    args = _driver_arguments(md)
-    command = [str(driver), str(binary), args.guid, str(args.vr_fixed_parameter), str(args.vr_input),
-               str(args.vr_state_output), f"nx={md.numberOfContinuousStates if md.modelExchange else 0}"]
+def test_fmu_under_sanitizers(driver: Path, model: str, standard: str) -> None:
+    md = fmpy.read_model_description(str(model_description_path(model, standard)))
+    command = _driver_arguments(md).command(driver, sanitized_binary(model, standard))
     result = subprocess.run(command, capture_output=True, text=True, env=sanitizer_env(), timeout=RUN_TIMEOUT)
     # The FMU's expected error log lines go to stderr too; show the end of it on failure.
     report = f"{' '.join(command)}\nexit code {result.returncode}\nstdout:\n{result.stdout}\n" \
