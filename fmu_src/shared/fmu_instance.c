@@ -43,7 +43,8 @@ typedef struct {
 
 /* Scratch, in units of the state size: the integrator's vectors (9 for Dormand-Prince, 5 for RK4),
  * then a copy of the state taken before each step, then room for one output section (scratch_outputs),
- * for the derivatives of the state (scratch_derivatives) and for two input sections (scratch_inputs). */
+ * for the derivatives of the state (scratch_derivatives), for two input sections (scratch_inputs) and for a
+ * second output section (scratch_outputs_back). */
 #define WORK_SAVED DOPRI5_WORK_VECTORS
 #define WORK_OUTPUTS (WORK_SAVED + 1u)
 
@@ -623,7 +624,7 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
     inst->log_categories = log_categories;
     layout(inst);
     name_length = strlen(name) + 1;
-    work_doubles = WORK_OUTPUTS * model->n_states + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1 +
+    work_doubles = WORK_OUTPUTS * model->n_states + 2 * (model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1) +
                    model->n_states + 2 * (model->section_size[FMU_SECTION_INPUTS] / sizeof(double) + 1);
     inst->name = (char *)host->allocate(inst, name_length, 1);
     inst->block = (unsigned char *)host->allocate(inst, inst->block_size, 1);
@@ -638,6 +639,7 @@ int fmu_instance_init(fmu_instance *inst, const fmu_host *host, const char *name
     inst->scratch_outputs = inst->work + WORK_OUTPUTS * model->n_states; /* clear of the integrators, saved state */
     inst->scratch_derivatives = inst->scratch_outputs + model->section_size[FMU_SECTION_OUTPUTS] / sizeof(double) + 1;
     inst->scratch_inputs = inst->scratch_derivatives + model->n_states;
+    inst->scratch_outputs_back = inst->scratch_inputs + 2 * (model->section_size[FMU_SECTION_INPUTS] / sizeof(double) + 1);
     for (i = 0; i < model->n_variables; i++) {
         const fmu_variable *var = &model->variables[i];
         if (var->type == FMU_REAL && var->section == FMU_SECTION_OUTPUTS)
@@ -1485,27 +1487,93 @@ fmu_status fmu_set_input_derivatives(fmu_instance *inst, const char *function, c
     return FMU_OK;
 }
 
+/* The time step of the central difference along the motion: the longest in which no state and no input moves
+ * by more than the cube root of the double precision relative to its size (which balances the difference's
+ * truncation and rounding errors); 0 when nothing moves. */
+static double motion_step(const fmu_instance *inst, const double *dx)
+{
+    const double *x = states(inst);
+    const unsigned char *u = (const unsigned char *)section(inst, FMU_SECTION_INPUTS);
+    double longest = HUGE_VAL;
+    size_t i;
+    for (i = 0; i < inst->model->n_states; i++)
+        if (dx[i] != 0.0) longest = fmin(longest, (1.0 + fabs(x[i])) / fabs(dx[i]));
+    for (i = 0; i < inst->n_real_inputs; i++) {
+        const size_t at = inst->real_inputs[i]->offset;
+        const double slope = *(const double *)(const void *)((const unsigned char *)slopes(inst) + at);
+        if (slope != 0.0) longest = fmin(longest, (1.0 + fabs(*(const double *)(const void *)(u + at))) / fabs(slope));
+    }
+    return longest == HUGE_VAL ? 0.0 : cbrt(DBL_EPSILON) * longest;
+}
+
+/* The outputs at the state and the inputs moved by `h` seconds along their derivatives, into `out`. The
+ * integrators' vectors and the input scratch are free outside a step (a model with an exact flow, whose
+ * advance may keep a cache there, has no output derivatives). */
+static void outputs_moved(fmu_instance *inst, const double *dx, double h, void *out)
+{
+    const fmu_model *m = inst->model;
+    const double *x = states(inst);
+    double *x_moved = inst->work;
+    unsigned char *u_moved = (unsigned char *)inst->scratch_inputs;
+    size_t i;
+    for (i = 0; i < m->n_states; i++) x_moved[i] = x[i] + h * dx[i];
+    memcpy(u_moved, section(inst, FMU_SECTION_INPUTS), m->section_size[FMU_SECTION_INPUTS]);
+    for (i = 0; i < inst->n_real_inputs; i++) {
+        const size_t at = inst->real_inputs[i]->offset;
+        *(double *)(void *)(u_moved + at) += h * *(const double *)(const void *)((const unsigned char *)slopes(inst) + at);
+    }
+    m->hooks->outputs(section(inst, FMU_SECTION_PARAMETERS), derived(inst), (const void *)u_moved, x_moved, out);
+}
+
+/* maxOutputDerivativeOrder="1" holds for every Real output: an output that is a state gives its derivative
+ * from the model's equations; any other continuous one the rate at which the outputs function changes along
+ * the motion (the state's derivatives and the inputs' slopes), by a central difference; a discrete one 0. */
 fmu_status fmu_get_output_derivatives(fmu_instance *inst, const char *function, const unsigned vr[], size_t nvr,
                                       const int order[], double values[])
 {
     size_t i;
     fmu_status status;
+    double h = 0.0;
+    int moved = 0;
     if (derivative_arguments(inst, function, "maxOutputDerivativeOrder=\"0\"", vr, nvr, order, values) != FMU_OK)
         return FMU_ERROR;
     for (i = 0; i < nvr; i++) {
         const fmu_variable *var = lookup(inst, function, vr[i], FMU_REAL);
         if (!var) return FMU_ERROR;
-        if (var->causality != FMU_OUTPUT || var->section != FMU_SECTION_STATES)
-            return fmu_error(inst, function, "%s %s is not a state: only the outputs that are states have a "
-                             "derivative (maxOutputDerivativeOrder=\"1\")", causality_name(var->causality), var->name);
+        if (var->causality != FMU_OUTPUT)
+            return fmu_error(inst, function, "%s %s is not an output: only outputs have derivatives to get",
+                             causality_name(var->causality), var->name);
         if (order[i] != 1)
             return fmu_error(inst, function, "order %d of the derivative of output %s: only order 1 is given "
                              "(maxOutputDerivativeOrder=\"1\")", order[i], var->name);
     }
     if (nvr == 0) return FMU_OK;
     if ((status = evaluate_derivatives(inst, function, inst->scratch_derivatives)) != FMU_OK) return status;
-    for (i = 0; i < nvr; i++)
-        values[i] = inst->scratch_derivatives[find_variable(inst, vr[i])->offset / sizeof(double)];
+    for (i = 0; i < nvr; i++) {
+        const fmu_variable *var = find_variable(inst, vr[i]);
+        if (var->section == FMU_SECTION_STATES) {
+            values[i] = inst->scratch_derivatives[var->offset / sizeof(double)];
+        } else if (var->variability != FMU_CONTINUOUS || !inst->model->hooks->outputs) {
+            values[i] = 0.0;
+        } else {
+            if (!moved) {
+                h = motion_step(inst, inst->scratch_derivatives);
+                if (h > 0.0) {
+                    outputs_moved(inst, inst->scratch_derivatives, h, inst->scratch_outputs);
+                    outputs_moved(inst, inst->scratch_derivatives, -h, inst->scratch_outputs_back);
+                }
+                moved = 1;
+            }
+            values[i] = h > 0.0 ? (*(const double *)(const void *)((const unsigned char *)inst->scratch_outputs +
+                                                                    var->offset) -
+                                   *(const double *)(const void *)((const unsigned char *)inst->scratch_outputs_back +
+                                                                    var->offset)) / (2.0 * h)
+                                : 0.0;
+            if (!isfinite(values[i]))
+                return fail_as(inst, recoverable(inst), function, "the derivative of output %s = %g is not finite at "
+                               "this state", var->name, values[i]);
+        }
+    }
     return FMU_OK;
 }
 

@@ -78,6 +78,7 @@ struct fmu_instance {
     double *scratch_outputs;           /* parts of `work`: an output section computed before it is taken */
     double *scratch_derivatives;       /* the derivatives of the states, n_states */
     double *scratch_inputs;            /* two input sections: the inputs at a time of a step, and a copy */
+    double *scratch_outputs_back;      /* a second output section: the outputs a little back along the motion */
     /* The variables a step computes, listed once so that a step's cost does not grow with the
      * parameters a model has (Vessel6DOF has 234 matrix and table elements). */
     const fmu_variable **real_outputs;

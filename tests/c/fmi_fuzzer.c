@@ -1218,9 +1218,9 @@ static void unprovided(fuzz_case *fc, instance *in)
     after(in, s);
 }
 
-/* The derivatives of inputs (first-order hold over the next step; FMI 2.0 only) and of the outputs that are
- * states: order 1 of a model integrated by a solver (which has Model Exchange too); any other order, variable or
- * value, and every such call of a generator, is refused. */
+/* The derivatives of inputs (first-order hold over the next step; FMI 2.0 only) and of the Real outputs:
+ * order 1 of a model integrated by a solver (which has Model Exchange too); any other order, variable or value,
+ * and every such call of a generator, is refused. */
 static void input_or_output_derivative(fuzz_case *fc, instance *in)
 {
     const int input = S->set_input_derivatives && chance(&fc->r, 0.6);
@@ -1243,7 +1243,7 @@ static void input_or_output_derivative(fuzz_case *fc, instance *in)
     } else {
         /* computed at the current state, where the model may have none: either, but finite when OK */
         expectation = in_phase(in, INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR_STATE);
-        if (expectation == EITHER && in->phase != UNKNOWN && !(fine && v->causality == OUTPUT && v->state))
+        if (expectation == EITHER && in->phase != UNKNOWN && !(fine && v->causality == OUTPUT))
             expectation = MUST_FAIL;
         begin(W(fc), &k, S->name[FMI_GET_OUTPUT_DERIVATIVES], "%c, %u %s, order %d", in->label, (unsigned)v->vr,
               v->name, order);

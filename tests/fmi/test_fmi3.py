@@ -375,30 +375,41 @@ def test_a_serialized_fmi3_state_restores_in_another_process_and_continues_bitwi
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_fmi3_output_derivatives_are_the_state_derivatives_where_declared(fmi3_fmus, model):
-    """maxOutputDerivativeOrder = 1 where a solver integrates the model: the outputs that are states give der(x), as
-    fmi3GetFloat64 reads it, at the state reached; another output is refused by name. A generator, which moves by
-    its exact flow, declares 0 and refuses every request."""
+def test_fmi3_output_derivatives_are_the_slopes_of_the_outputs_where_declared(fmi3_fmus, model):
+    """maxOutputDerivativeOrder = 1 where a solver integrates the model: an output that is a state gives der(x), as
+    fmi3GetFloat64 reads it, and every continuous output the slope a very short step shows; a parameter is refused by
+    name. A generator, which moves by its exact flow, declares 0 and refuses every request."""
     messages: list[str] = []
     with fmi3_instance(fmi3_fmus[model], messages) as (slave, md):
         slave.enterInitializationMode(startTime=0.0)
         moved = moved_inputs(md)
         if moved:
             slave.setFloat64(references(md, list(moved)), list(moved.values()))
+        by_name = {v.name: v for v in md.modelVariables}
+        if "max_step" in by_name:
+            slave.setFloat64(references(md, ["max_step"]), [1e-4])
         slave.exitInitializationMode()
         run3(slave, md, 10)
-        by_name = {v.name: v for v in md.modelVariables}
         declared = int(md.coSimulation.maxOutputDerivativeOrder or 0)
-        outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
-        state_outputs = [v for v in outputs if f"der({v.name})" in by_name]
+        outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Float64"
+                   and v.variability == "continuous"]
         assert declared == (0 if SPECS[model].exact_flow else 1)
-        if declared:
-            assert state_outputs, "no output is a state: the check would prove nothing"
-            slopes = slave.getOutputDerivatives([v.valueReference for v in state_outputs], [1] * len(state_outputs))
-            assert slopes == slave.getFloat64(references(md, [f"der({v.name})" for v in state_outputs]))
-        other = next((v for v in outputs if v not in state_outputs), None)
-        for refused in ([other] if declared and other else []) + ([] if declared else outputs[:1]):
+        if not declared:
             with pytest.raises(FMICallException):
-                slave.getOutputDerivatives([refused.valueReference], [1])
-            assert any("fmi3GetOutputDerivatives" in m and (refused.name in m or not declared) for m in messages), \
-                messages
+                slave.getOutputDerivatives([outputs[0].valueReference], [1])
+            assert any("fmi3GetOutputDerivatives" in m for m in messages), messages
+            return
+        refs = [v.valueReference for v in outputs]
+        slopes = np.array(slave.getOutputDerivatives(refs, [1] * len(refs)))
+        states = [k for k, v in enumerate(outputs) if f"der({v.name})" in by_name]
+        assert list(slopes[states]) == slave.getFloat64(references(md, [f"der({outputs[k].name})" for k in states]))
+        before, h = np.array(slave.getFloat64(refs)), 1e-5
+        slave.doStep(slave.getFloat64([0])[0], h)  # from the time reached (value reference 0)
+        shown = (np.array(slave.getFloat64(refs)) - before) / h
+        off = {v.name: (a, b) for v, a, b in zip(outputs, slopes, shown, strict=True)
+               if abs(b - a) > 1e-2 * max(abs(a), 1e-6) + 1e-9}
+        assert not off, off
+        parameter = next(v for v in md.modelVariables if v.causality == "parameter" and v.type == "Float64")
+        with pytest.raises(FMICallException):
+            slave.getOutputDerivatives([parameter.valueReference], [1])
+        assert any("fmi3GetOutputDerivatives" in m and parameter.name in m for m in messages), messages

@@ -591,19 +591,23 @@ def check_inputs_are_interpolated(fmus) -> None:
 
 
 def check_output_derivatives(fmus) -> None:
-    """The outputs that are states give their first derivative: that of the state at the current state and
-    inputs, der(x) as fmi2GetReal reads it, the slope a very short step shows. Another output has none."""
-    with started(fmus["Ship3DOF"], {"max_step": 1e-4}) as fmu:
+    """Every Real output gives its first derivative, the slope a very short step shows: an output that is a state
+    that of the state at the current state and inputs, der(x) as fmi2GetReal reads it; another (sog, cog, computed
+    from the velocities and the heading) the rate of its formula along the motion. A variable that is not an
+    output has none, and is refused by name."""
+    with started(fmus["Ship3DOF"], {"max_step": 1e-4, "tau_u": 3.0, "tau_r": 0.2}) as fmu:
         fmu.step(5.0, at=0.0)
-        refs = [fmu.variable(n).valueReference for n in STATES]
+        names = [*STATES, "sog", "cog"]
+        refs = [fmu.variable(n).valueReference for n in names]
         slopes = fmu.raw.getRealOutputDerivatives(refs, [1] * len(refs))
-        assert slopes == fmu.get([f"der({n})" for n in STATES])
-        before, h = np.array(fmu.get(STATES)), 1e-4
+        assert slopes[:len(STATES)] == fmu.get([f"der({n})" for n in STATES])
+        before, h = np.array(fmu.get(names)), 1e-4
         fmu.step(h, at=5.0)
-        assert np.allclose((np.array(fmu.get(STATES)) - before) / h, slopes, rtol=1e-3, atol=1e-9)
+        assert np.allclose((np.array(fmu.get(names)) - before) / h, slopes, rtol=1e-3, atol=1e-9)
+        assert abs(slopes[-2]) > 1e-3 and abs(slopes[-1]) > 1e-3, "sog and cog hardly move: the check proves nothing"
         with pytest.raises(FMICallException):
-            fmu.raw.getRealOutputDerivatives([fmu.variable("sog").valueReference], [1])
-        assert any("fmi2GetRealOutputDerivatives" in m and "sog is not a state" in m for m in errors(fmu))
+            fmu.raw.getRealOutputDerivatives([fmu.variable("m").valueReference], [1])
+        assert any("fmi2GetRealOutputDerivatives" in m and "parameter m is not an output" in m for m in errors(fmu))
     check_unsupported_calls_are_refused(fmus, "fmi2GetRealOutputDerivatives", "WaveGenerator",
                                         None, ctypes.c_size_t(0), None, None)
 
