@@ -19,7 +19,7 @@ from lxml import etree
 from vesselfmu.binary_formats import IMAGE_FILE_MACHINE_AMD64, fat_slices, read_macho, read_pe
 from vesselfmu.codegen import c_tables
 from vesselfmu.codegen.model_description import instantiation_token, model_description
-from vesselfmu.runner import simulate, unpack
+from vesselfmu.runner import FMU, simulate, unpack
 from vesselfmu.variables import MODEL_DESCRIPTIONS, load_model
 
 FMPY_DIR = Path(fmpy.__file__).resolve().parent
@@ -96,8 +96,21 @@ def test_model_structure_lists_every_output_and_the_knowns_it_is_computed_from(f
             assert unknown.dependencies == []
     calculated = [v for v in [*outputs, *states, *(u.variable for u in md.derivatives)] if v.initial == "calculated"]
     assert [u.variable for u in md.initialUnknowns] == sorted(set(calculated), key=md.modelVariables.index)
-    for unknown in md.initialUnknowns:  # None: the attribute is absent, "depends on all knowns"
-        assert all(d.initial == "exact" or d.causality == "input" for d in unknown.dependencies or [])
+    for unknown in md.initialUnknowns:  # absent ("depends on all knowns"): parameters are knowns there too
+        assert unknown.dependencies is None, unknown.variable.name
+
+
+def test_an_initial_unknown_depends_on_parameters_which_is_why_it_lists_no_dependencies(fmus):
+    """In Initialization Mode WaveGenerator's wave elevation, computed from the start values, changes with the
+    significant wave height Hs, a parameter: a dependencies list of inputs and states would deny that."""
+    elevations = []
+    for hs in (0.01, 2.0):
+        with FMU(fmus["WaveGenerator"]) as fmu:
+            fmu.raw.setupExperiment(startTime=0.0)
+            fmu.raw.enterInitializationMode()
+            fmu.set({"Hs": hs})
+            elevations.append(fmu.get(["wave_elevation"])[0])
+    assert elevations[0] != elevations[1], elevations
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -163,11 +163,8 @@ def model_description(spec: ModelSpec, token: str) -> bytes:
                                                    "dependencies": refs(output_dependencies(spec, x.first))})
     for v in spec.derivatives():  # no dependencies attribute: a derivative may depend on every known
         etree.SubElement(structure, "ContinuousStateDerivative", {"valueReference": str(v.value_reference)})
-    for v in initial_unknowns(spec):
-        attrs = {"valueReference": str(v.value_reference)}
-        if v.depends_on is not None:  # absent: depends on every known
-            attrs["dependencies"] = refs([spec.by_name()[d] for d in v.depends_on])
-        etree.SubElement(structure, "InitialUnknown", attrs)
+    for v in initial_unknowns(spec):  # no dependencies attribute: see initial_unknowns
+        etree.SubElement(structure, "InitialUnknown", {"valueReference": str(v.value_reference)})
     return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
 
 

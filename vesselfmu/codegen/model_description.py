@@ -146,7 +146,9 @@ def output_dependencies(spec: ModelSpec, v: Variable) -> list[Variable]:
 
 def initial_unknowns(spec: ModelSpec) -> list[Variable]:
     """The outputs computed in initialization, and with Model Exchange the state variables and derivatives that
-    are (each once, in value-reference order); an unknown's knowns are those of its depends_on, or all."""
+    are (each once, in value-reference order). Their knowns in initialization include every parameter and start
+    value given (initial="exact"), which depends_on does not name (it names inputs): so they have no dependencies
+    attribute, which says that they may depend on every known."""
     unknowns = {v.name: v for v in spec.variables if v.causality == "output" and v.initial == "calculated"}
     for v in [*spec.continuous_states(), *spec.derivatives()]:
         if v.initial == "calculated":
@@ -206,11 +208,8 @@ def model_description(spec: ModelSpec, token: str, source_files: list[str]) -> b
     unknowns = initial_unknowns(spec)
     if unknowns:
         init_el = etree.SubElement(structure, "InitialUnknowns")
-        for v in unknowns:
-            attrs = {"index": str(index[v.name])}
-            if v.depends_on is not None:  # absent: depends on every known, the safe statement
-                attrs["dependencies"] = _indices(index, [spec.by_name()[d] for d in v.depends_on])
-            etree.SubElement(init_el, "Unknown", attrs)
+        for v in unknowns:  # no dependencies attribute: see initial_unknowns
+            etree.SubElement(init_el, "Unknown", {"index": str(index[v.name])})
     return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
 
 
