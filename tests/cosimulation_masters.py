@@ -1,5 +1,5 @@
-"""What tests/interchange/test_ssp.py and tests/interchange/test_osp.py share: the demo and example systems
-and running them in libcosim.
+"""What the tests of other co-simulation masters share: the demo and example systems, and running them in
+libcosim and in ecos.
 
 libcosim's fixed-step master is Jacobi, so a run there is compared with the harness run with
 method="jacobi". Its observer sees the values after each step, from the first step on: row k of a
@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from conftest import REPOSITORY
+from ecospy import EcosSimulation
 from libcosimpy.CosimEnums import CosimVariableType
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -77,3 +78,23 @@ def assert_libcosim_agrees(result: np.ndarray, expected: np.ndarray, names: list
             np.testing.assert_allclose(result[:, j], expected[name][1:], rtol=1e-11, atol=1e-12, err_msg=name)
     if not exact:  # round-off, not bitwise: the step libcosim hands the FMUs is not exactly 0.05 s
         assert any(not np.array_equal(result[:, j], expected[n][1:]) for j, n in enumerate(names))
+
+
+def ecos_run(archive: Path, names: list[str], rows: int, parameter_set: str,
+             integer: frozenset[str] = frozenset()) -> np.ndarray:
+    """The named "component.variable"s of an SSP archive run in ecos at 0.05 s: the initial values, then after each
+    of rows - 1 steps (ecos's rows line up with the harness's)."""
+    simulation = EcosSimulation(0.05, ssp_path=str(archive))
+    try:
+        assert simulation.init(parameter_set=parameter_set)
+        values = np.zeros((rows, len(names)))
+        for k in range(rows):
+            if k:
+                simulation.step(1)
+            for j, name in enumerate(names):
+                get = simulation.get_integer if name in integer else simulation.get_real
+                values[k, j] = get(name.replace(".", "::", 1))
+    finally:
+        simulation.terminate()
+        simulation.free()
+    return values

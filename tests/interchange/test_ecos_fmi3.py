@@ -17,7 +17,7 @@ from pathlib import Path
 import fmpy
 import numpy as np
 import pytest
-from ecospy import EcosSimulation
+from cosimulation_masters import ecos_run
 from lxml import etree
 
 from vesselfmu import ssp
@@ -54,22 +54,6 @@ def heading_and_speed_loop(fmus: dict[str, Path]) -> System:
     return system
 
 
-def ecos_run(archive: Path, names: list[str], rows: int) -> np.ndarray:
-    """Every named "component.variable" after each of rows - 1 steps of ecos, the initial values first."""
-    simulation = EcosSimulation(0.05, ssp_path=str(archive))
-    try:
-        assert simulation.init(parameter_set=ssp.PARAMETER_SET)
-        values = np.zeros((rows, len(names)))
-        for k in range(rows):
-            if k:
-                simulation.step(1)
-            values[k] = [simulation.get_real(name.replace(".", "::", 1)) for name in names]
-    finally:
-        simulation.terminate()
-        simulation.free()
-    return values
-
-
 def test_ecos_runs_a_loop_of_fmi3_fmus_with_bitwise_the_fmi2_harness_results(fmus, fmi3_fmus, tmp_path):
     with heading_and_speed_loop(fmus) as system:
         archive = ssp.write_ssp(system, tmp_path / "loop.ssp")
@@ -85,7 +69,7 @@ def test_ecos_runs_a_loop_of_fmi3_fmus_with_bitwise_the_fmi2_harness_results(fmu
         given = {p.get("name") for p in component.iter(f"{{{SSV}}}Parameter")}
         assert given and given <= variables, (model, given - variables)
     names = [n for n in expected.dtype.names if n != "time"]
-    result = ecos_run(fmi3_archive, names, len(expected))
+    result = ecos_run(fmi3_archive, names, len(expected), ssp.PARAMETER_SET)
     for j, name in enumerate(names):
         assert np.array_equal(result[:, j], expected[name]), name
     assert abs(expected["ship.psi"][-1] - 0.5) < 0.05 and expected["ship.u"][-1] > 0.3, "the loop did not act"

@@ -25,8 +25,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from cosimulation_masters import assert_libcosim_agrees, demo, libcosim_run
-from ecospy import EcosSimulation
+from cosimulation_masters import assert_libcosim_agrees, demo, ecos_run, libcosim_run
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import ParameterSet
 from fmpy.ssp.ssd import read_ssd as fmpy_read_ssd
@@ -255,20 +254,7 @@ def test_ecos_runs_the_archive_with_bitwise_the_harness_results(fmus, tmp_path):
         path = ssp.write_ssp(system, tmp_path / "demo.ssp")
     expected = harness_run(System.from_ssd(path))
     names = outputs(expected)
-    integer = {n for n in names if n == "los.waypoint"}
-    simulation = EcosSimulation(0.05, ssp_path=str(path))
-    try:
-        assert simulation.init(parameter_set=ssp.PARAMETER_SET)
-        rows = np.zeros((len(expected), len(names)))
-        for k in range(len(expected)):
-            if k:
-                simulation.step(1)
-            for j, name in enumerate(names):
-                identifier = name.replace(".", "::", 1)
-                rows[k, j] = simulation.get_integer(identifier) if name in integer else simulation.get_real(identifier)
-    finally:
-        simulation.terminate()
-        simulation.free()
+    rows = ecos_run(path, names, len(expected), ssp.PARAMETER_SET, integer=frozenset({"los.waypoint"}))
     for j, name in enumerate(names):
         assert np.array_equal(rows[:, j], expected[name]), name
 
