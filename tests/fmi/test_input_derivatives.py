@@ -12,9 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from fmpy.fmi2 import FMU2Slave
 
-from vesselfmu.runner import unpack
+from vesselfmu.runner import FMU
 
 MODEL = "Ship3DOF"
 AMPLITUDE = 2.0  # N.m of tau_r: a turn of a few degrees a second
@@ -28,27 +27,19 @@ REFERENCE_STEP = 0.5 / 64
 def run(fmu, h: float, slopes: bool) -> np.ndarray:
     """The states at every multiple of 0.5 s up to STOP, tau_r = A sin(omega t) set at each communication point and,
     with slopes, its derivative A omega cos(omega t) too."""
-    directory, md = unpack(fmu)
-    by_name = {v.name: v.valueReference for v in md.modelVariables}
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="input-derivatives")
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.setReal([by_name["tau_u"]], [10.0])
-    slave.exitInitializationMode()
     every = round(0.5 / h)
     rows = []
-    for k in range(round(STOP / h)):
-        t = k * h
-        slave.setReal([by_name["tau_r"]], [AMPLITUDE * math.sin(OMEGA * t)])
-        if slopes:
-            slave.setRealInputDerivatives([by_name["tau_r"]], [1], [AMPLITUDE * OMEGA * math.cos(OMEGA * t)])
-        slave.doStep(t, h)
-        if (k + 1) % every == 0:
-            rows.append(slave.getReal([by_name[n] for n in STATES]))
-    slave.terminate()
-    slave.freeInstance()
+    with FMU(fmu, "input-derivatives") as ship:
+        ship.initialize({"tau_u": 10.0})
+        tau_r = [ship.variable("tau_r").valueReference]
+        for k in range(round(STOP / h)):
+            t = k * h
+            ship.set({"tau_r": AMPLITUDE * math.sin(OMEGA * t)})
+            if slopes:
+                ship.raw.setRealInputDerivatives(tau_r, [1], [AMPLITUDE * OMEGA * math.cos(OMEGA * t)])
+            ship.step(h, at=t)
+            if (k + 1) % every == 0:
+                rows.append(ship.get(STATES))
     return np.array(rows)
 
 
@@ -77,22 +68,13 @@ def test_input_slopes_raise_the_order_of_the_input_hold_from_one_to_two(fmus):
 
 def test_without_a_slope_the_input_is_held(fmus):
     """Control: a slope of 0 is no slope, so both runs are one (the order test compares two different holds)."""
-    fmu = fmus[MODEL]
-    directory, md = unpack(fmu)
-    by_name = {v.name: v.valueReference for v in md.modelVariables}
     rows = []
     for slope in (None, 0.0):
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
-                          instanceName="hold")
-        slave.instantiate()
-        slave.setupExperiment(startTime=0.0)
-        slave.enterInitializationMode()
-        slave.exitInitializationMode()
-        slave.setReal([by_name["tau_r"]], [AMPLITUDE])
-        if slope is not None:
-            slave.setRealInputDerivatives([by_name["tau_r"]], [1], [slope])
-        slave.doStep(0.0, 0.5)
-        rows.append(slave.getReal([by_name[n] for n in STATES]))
-        slave.terminate()
-        slave.freeInstance()
+        with FMU(fmus[MODEL], "hold") as ship:
+            ship.initialize()
+            ship.set({"tau_r": AMPLITUDE})
+            if slope is not None:
+                ship.raw.setRealInputDerivatives([ship.variable("tau_r").valueReference], [1], [slope])
+            ship.step(0.5, at=0.0)
+            rows.append(ship.get(STATES))
     assert rows[0] == rows[1]
