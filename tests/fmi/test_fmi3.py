@@ -196,14 +196,19 @@ def test_the_instantiation_token_is_the_fmi2_guid(model):
 # The built FMI 3.0 FMUs
 # ------------------------------------------------------------------------------------------------
 
+def fmi3_slave(fmu: Path, name: str) -> tuple[FMU3Slave, object]:
+    """fmpy's FMI 3.0 Co-Simulation slave of the FMU, not yet instantiated, and its model description."""
+    directory, md = unpack(fmu)
+    return FMU3Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
+                     instanceName=name), md
+
+
 @contextmanager
 def fmi3_instance(fmu: Path, messages: list[str] | None = None, name: str = "fmi3") -> Iterator[tuple[FMU3Slave,
                                                                                                        object]]:
     """An FMI 3.0 Co-Simulation instance, its errors and warnings collected into messages (with loggingOn =
     fmi3False an FMI 3.0 FMU logs nothing at all)."""
-    directory, md = unpack(fmu)
-    slave = FMU3Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName=name)
+    slave, md = fmi3_slave(fmu, name)
     log = messages if messages is not None else []
     slave.instantiate(loggingOn=True, logMessage=lambda env, status, category, message: log.append(message.decode()))
     slave.setDebugLogging(False, ["logCalls"])
@@ -233,9 +238,7 @@ def run3(slave: FMU3Slave, md, steps: int, t0: float = 0.0, h: float = 0.05) -> 
 
 def started3(fmu: Path, start: dict[str, list[float]] | None = None) -> tuple[FMU3Slave, object]:
     """An instance out of initialization, with start values set (an array's as one list)."""
-    directory, md = unpack(fmu)
-    slave = FMU3Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="started")
+    slave, md = fmi3_slave(fmu, "started")
     slave.instantiate()
     slave.enterInitializationMode(startTime=0.0)
     for name, values in (start or {}).items():
